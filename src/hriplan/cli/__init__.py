@@ -1,0 +1,1 @@
+"""The ``hriplan`` command line; each area registers its commands from its own module."""

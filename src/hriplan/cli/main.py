@@ -1,0 +1,81 @@
+"""Entry point of the ``hriplan`` command.
+
+Each command module defines ``register(app)``; add new modules to ``COMMAND_MODULES``.
+A user's mistake (any ``HriplanError``) is printed as one readable block, no traceback.
+"""
+
+from __future__ import annotations
+
+import importlib
+import sys
+
+import typer
+
+from hriplan import __version__
+from hriplan.errors import HriplanError
+
+COMMAND_MODULES: tuple[str, ...] = (
+    "hriplan.cli.planning",
+)
+
+app = typer.Typer(
+    name="hriplan",
+    help="Automated planning for robot-driven clinical human-robot interaction.",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+
+
+def _version_callback(value: bool) -> None:
+    if value:
+        typer.echo(f"hriplan {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", callback=_version_callback, is_eager=True, help="Show the version."
+    ),
+) -> None:
+    """hriplan: one general PDDL domain, an embedded planner, a planning-execution loop."""
+
+
+def _register_commands() -> None:
+    for module_name in COMMAND_MODULES:
+        try:
+            module = importlib.import_module(module_name)
+        except ModuleNotFoundError as missing:
+            if missing.name == module_name:
+                continue
+            raise
+        module.register(app)
+
+
+_register_commands()
+
+
+def main() -> None:
+    """Run the CLI; print ``HriplanError`` without a traceback and exit with its code."""
+    try:
+        app(standalone_mode=False)
+    except HriplanError as error:
+        typer.echo(str(error), err=True)
+        sys.exit(error.exit_code)
+    except typer.Exit as done:
+        sys.exit(done.exit_code)
+    except typer.Abort:
+        typer.echo("Aborted.", err=True)
+        sys.exit(130)
+    except Exception as click_error:  # click usage errors carry their own exit code
+        import click
+
+        if isinstance(click_error, click.ClickException):
+            click_error.show()
+            sys.exit(click_error.exit_code)
+        raise
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,1 @@
+"""Grounding, search, plan validation and planner back ends."""
