@@ -1,0 +1,90 @@
+// Clinician console, live view of one session: renders the state snapshots the
+// server pushes over the WebSocket and sends the controls (with the CSRF token).
+"use strict";
+(function () {
+  const live = document.getElementById("live");
+  const sessionId = live.dataset.session;
+  const csrf = document.querySelector('meta[name="csrf-token"]').content;
+  const $ = function (id) { return document.getElementById(id); };
+  document.querySelectorAll(".origin").forEach(function (el) { el.textContent = window.location.origin; });
+
+  function post(action, body) {
+    $("control-error").textContent = "";
+    return fetch("/api/sessions/" + sessionId + "/" + action, {
+      method: "POST",
+      headers: { "Content-Type": "application/json", "X-CSRF-Token": csrf },
+      body: JSON.stringify(body || {}),
+      credentials: "same-origin",
+    }).then(function (response) {
+      return response.json().then(function (data) {
+        if (!response.ok) $("control-error").textContent = data.detail || ("error " + response.status);
+        return data;
+      });
+    });
+  }
+
+  $("btn-start").addEventListener("click", function () { post("start"); });
+  $("btn-pause").addEventListener("click", function () { post("pause"); });
+  $("btn-resume").addEventListener("click", function () { post("resume"); });
+  $("btn-stop").addEventListener("click", function () { post("stop"); });
+  $("new-code").addEventListener("click", function () {
+    post("pairing").then(function (data) { if (data.pairing_code) $("pairing-code").textContent = data.pairing_code; });
+  });
+  document.querySelectorAll("[data-event]").forEach(function (button) {
+    button.addEventListener("click", function () { post("inject", { event: button.dataset.event }); });
+  });
+
+  function fillList(element, items, render) {
+    element.textContent = "";
+    items.forEach(function (item) {
+      const li = document.createElement("li");
+      render(li, item);
+      element.appendChild(li);
+    });
+  }
+
+  function render(state) {
+    const status = $("status");
+    status.textContent = state.status;
+    status.className = "status status-" + state.status;
+    $("end-reason").textContent = state.end_reason || "";
+    const isLive = ["waiting", "running", "paused"].indexOf(state.status) >= 0;
+    $("pairing-card").hidden = !isLive;
+    $("controls-card").hidden = !isLive;
+    if (state.pairing_code) $("pairing-code").textContent = state.pairing_code;
+    else if (state.tablet_connected || state.paired) $("pairing-code").textContent = "—";
+    $("tablet-state").textContent = state.tablet_connected ? "tablet connected" : (state.paired ? "tablet paired, not connected" : "no tablet connected");
+    $("btn-start").disabled = state.status !== "waiting" || !state.tablet_connected;
+    $("btn-pause").disabled = state.status !== "running";
+    $("btn-resume").disabled = state.status !== "paused";
+    $("now-component").textContent = state.component || "—";
+    $("now-act").textContent = state.act || "—";
+    $("now-text").textContent = state.text || "";
+    $("n-actions").textContent = state.actions;
+    $("n-replans").textContent = state.replans.length;
+    fillList($("plan"), state.plan_ahead, function (li, step) { li.textContent = step; });
+    fillList($("replans"), state.replans, function (li, r) {
+      li.className = "replan";
+      li.textContent = r.at + "  " + r.cause + (r.plan_length !== null && r.plan_length !== undefined ? "  → " + r.plan_length + " steps" : "");
+    });
+    fillList($("timeline"), state.timeline.slice().reverse(), function (li, entry) {
+      li.className = entry.kind;
+      li.textContent = entry.at + "  " + entry.text;
+    });
+    if (state.result_html !== undefined && state.result_html !== null) $("result").innerHTML = state.result_html;
+  }
+
+  function connect() {
+    const scheme = window.location.protocol === "https:" ? "wss" : "ws";
+    const socket = new WebSocket(scheme + "://" + window.location.host + "/ws/console/" + sessionId);
+    socket.onmessage = function (event) {
+      const message = JSON.parse(event.data);
+      if (message.type === "state") render(message.state);
+    };
+    socket.onclose = function (event) {
+      if (event.code === 4401 || event.code === 4404) return;
+      window.setTimeout(connect, 1500);
+    };
+  }
+  connect();
+})();

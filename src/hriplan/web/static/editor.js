@@ -1,0 +1,157 @@
+// Task editor: checks the YAML as you type, shows each checker message next to
+// the line of the field it concerns, previews the nominal plan as dialogue, and
+// saves the file as a new task.
+"use strict";
+(function () {
+  const csrf = document.querySelector('meta[name="csrf-token"]').content;
+  const $ = function (id) { return document.getElementById(id); };
+  const textarea = $("yaml");
+  let timer = null;
+  let generation = 0;
+
+  function postJson(url, body) {
+    return fetch(url, {
+      method: "POST",
+      headers: { "Content-Type": "application/json", "X-CSRF-Token": csrf },
+      body: JSON.stringify(body),
+      credentials: "same-origin",
+    }).then(function (response) {
+      return response.json().then(function (data) { return { ok: response.ok, data: data }; });
+    });
+  }
+
+  function renderIssues(issues) {
+    const list = $("issues");
+    list.textContent = "";
+    issues.forEach(function (issue) {
+      const li = document.createElement("li");
+      li.className = "issue";
+      const where = document.createElement("span");
+      where.className = "issue-path";
+      where.textContent = (issue.yaml_path || "(file)") + (issue.line ? " (line " + issue.line + ")" : "");
+      li.appendChild(where);
+      li.appendChild(document.createTextNode(": " + issue.message + (issue.hint ? " — hint: " + issue.hint : "")));
+      if (issue.line) {
+        li.style.cursor = "pointer";
+        li.addEventListener("click", function () { selectLine(issue.line); });
+      }
+      list.appendChild(li);
+    });
+  }
+
+  function selectLine(line) {
+    const lines = textarea.value.split("\n");
+    let start = 0;
+    for (let i = 0; i < line - 1 && i < lines.length; i++) start += lines[i].length + 1;
+    const end = start + (lines[line - 1] || "").length;
+    textarea.focus();
+    textarea.setSelectionRange(start, end);
+  }
+
+  function renderAnnotated(issues) {
+    const box = $("annotated");
+    box.textContent = "";
+    const byLine = {};
+    const unplaced = [];
+    issues.forEach(function (issue) {
+      if (issue.line) (byLine[issue.line] = byLine[issue.line] || []).push(issue);
+      else unplaced.push(issue);
+    });
+    const lines = textarea.value.split("\n");
+    const table = document.createElement("table");
+    lines.forEach(function (text, index) {
+      const number = index + 1;
+      const here = byLine[number];
+      // Show the lines with a message and two lines of context around them.
+      const near = [number - 2, number - 1, number, number + 1, number + 2].some(function (n) { return byLine[n]; });
+      if (!near) return;
+      const row = document.createElement("tr");
+      const num = document.createElement("td");
+      num.className = "muted";
+      num.textContent = number;
+      const code = document.createElement("td");
+      const pre = document.createElement("code");
+      pre.textContent = text;
+      code.appendChild(pre);
+      const message = document.createElement("td");
+      if (here) {
+        here.forEach(function (issue) {
+          const span = document.createElement("div");
+          span.className = "field-issue";
+          span.dataset.line = number;
+          span.dataset.path = issue.yaml_path || "";
+          span.textContent = "← " + (issue.yaml_path ? issue.yaml_path + ": " : "") + issue.message;
+          message.appendChild(span);
+        });
+      }
+      row.appendChild(num); row.appendChild(code); row.appendChild(message);
+      table.appendChild(row);
+    });
+    unplaced.forEach(function (issue) {
+      const row = document.createElement("tr");
+      const cell = document.createElement("td");
+      cell.colSpan = 3;
+      cell.className = "field-issue";
+      cell.textContent = (issue.yaml_path ? issue.yaml_path + ": " : "") + issue.message;
+      row.appendChild(cell);
+      table.appendChild(row);
+    });
+    box.appendChild(table);
+  }
+
+  function renderDialogue(dialogue) {
+    const list = $("dialogue");
+    list.textContent = "";
+    (dialogue || []).forEach(function (turn) {
+      const li = document.createElement("li");
+      const who = document.createElement("span");
+      who.className = "speaker";
+      who.textContent = turn.speaker + ": ";
+      li.appendChild(who);
+      li.appendChild(document.createTextNode(turn.text));
+      list.appendChild(li);
+    });
+  }
+
+  function check() {
+    const mine = ++generation;
+    $("check-state").textContent = "checking…";
+    postJson("/api/tasks/check", { yaml: textarea.value, lang: $("preview-lang").value }).then(function (result) {
+      if (mine !== generation) return;
+      const data = result.data;
+      const issues = data.issues || [];
+      $("check-state").textContent = !result.ok ? (data.detail || "error") : (issues.length ? issues.length + " problem(s)" : "no problems");
+      renderIssues(issues);
+      renderAnnotated(issues);
+      renderDialogue(data.dialogue);
+      if (data.plan_message) {
+        const li = document.createElement("li");
+        li.className = "error";
+        li.textContent = data.plan_message;
+        $("dialogue").appendChild(li);
+      }
+    });
+  }
+
+  textarea.addEventListener("input", function () {
+    if (timer !== null) window.clearTimeout(timer);
+    timer = window.setTimeout(check, 400);
+  });
+  $("preview-lang").addEventListener("change", check);
+
+  $("save").addEventListener("click", function () {
+    $("save-result").textContent = "saving…";
+    postJson("/api/tasks", { name: $("save-name").value, yaml: textarea.value }).then(function (result) {
+      if (result.ok) {
+        $("save-result").textContent = "saved as " + result.data.name + " — it is now in the console's task list";
+        $("save-result").className = "notice";
+      } else {
+        $("save-result").textContent = result.data.detail || "not saved";
+        $("save-result").className = "error";
+        if (result.data.issues) { renderIssues(result.data.issues); renderAnnotated(result.data.issues); }
+      }
+    });
+  });
+
+  check();
+})();

@@ -1,0 +1,243 @@
+// Patient tablet: the robot's body in a browser. It receives the robot protocol's
+// commands over a WebSocket (say, show_options, clear_screen, listen, run_behavior,
+// call_supervisor) and answers each with its terminal percept (done, answer,
+// no_answer, failed); "I need help" sends the doctor_requested event.
+"use strict";
+(function () {
+  const root = document.getElementById("tablet");
+  const ui = JSON.parse(document.getElementById("ui-text").textContent);
+  const speechCap = parseFloat(root.dataset.speechCap || "20");
+  const stateLine = document.getElementById("state-line");
+  const actText = document.getElementById("act-text");
+  const optionsBox = document.getElementById("options");
+  const openForm = document.getElementById("open-answer");
+  const openInput = document.getElementById("open-input");
+  const listening = document.getElementById("listening");
+  const helpButton = document.getElementById("help");
+  const mute = document.getElementById("mute");
+
+  let socket = null;
+  let ended = false;
+  let currentListen = null;
+  let listenTimer = null;
+  let earlyAnswer = null;
+  let shownOptions = [];
+  let lang = root.dataset.lang || "en";
+
+  mute.checked = window.localStorage.getItem("hriplan-mute") === "1";
+  mute.addEventListener("change", function () {
+    window.localStorage.setItem("hriplan-mute", mute.checked ? "1" : "0");
+    if (mute.checked && window.speechSynthesis) window.speechSynthesis.cancel();
+  });
+
+  function send(message) {
+    if (socket && socket.readyState === WebSocket.OPEN) socket.send(JSON.stringify(message));
+  }
+
+  function setState(text) { stateLine.textContent = text; }
+
+  // Speech never blocks the session: we resolve on end, on error, or after a
+  // time bound from the text's length (headless browsers may never fire "end").
+  function speak(text, speechLang) {
+    return new Promise(function (resolve) {
+      const bound = Math.min(speechCap, 1.5 + 0.08 * text.length) * 1000;
+      let finished = false;
+      function finish() { if (!finished) { finished = true; resolve(); } }
+      window.setTimeout(finish, bound);
+      if (mute.checked || !("speechSynthesis" in window) || !text) { finish(); return; }
+      try {
+        const utterance = new SpeechSynthesisUtterance(text);
+        utterance.lang = speechLang || lang;
+        const voices = window.speechSynthesis.getVoices() || [];
+        const prefix = (speechLang || lang).slice(0, 2);
+        const voice = voices.find(function (v) { return v.lang && v.lang.slice(0, 2) === prefix; });
+        if (voice) utterance.voice = voice;
+        utterance.onend = finish;
+        utterance.onerror = finish;
+        window.speechSynthesis.cancel();
+        window.speechSynthesis.speak(utterance);
+      } catch (error) {
+        finish();
+      }
+    });
+  }
+
+  function stopListening() {
+    if (listenTimer !== null) window.clearTimeout(listenTimer);
+    listenTimer = null;
+    currentListen = null;
+    listening.hidden = true;
+    optionsBox.querySelectorAll("button").forEach(function (b) { b.setAttribute("aria-pressed", "false"); });
+  }
+
+  function answer(value, raw, channel) {
+    if (currentListen === null) {
+      // Tapped while the question is still being read: keep it for the next listen.
+      earlyAnswer = { value: value, raw: raw, channel: channel };
+      setState(ui.answer_noted);
+      return;
+    }
+    const listen = currentListen;
+    stopListening();
+    send({ type: "answer", command_id: listen.id, value: value, raw: raw, channel: channel });
+    setState(ui.thanks);
+  }
+
+  function renderOptions(options) {
+    shownOptions = options || [];
+    optionsBox.textContent = "";
+    shownOptions.forEach(function (option, index) {
+      const button = document.createElement("button");
+      button.type = "button";
+      button.className = "option";
+      button.dataset.value = option.value;
+      button.id = "option-" + index;
+      button.textContent = option.text;
+      button.addEventListener("click", function () { answer(option.value, option.text, "touch"); });
+      optionsBox.appendChild(button);
+    });
+  }
+
+  function clearScreen() {
+    actText.textContent = "";
+    renderOptions([]);
+    openForm.hidden = true;
+  }
+
+  function startListen(command) {
+    currentListen = command;
+    const closed = command.options && command.options.length > 0;
+    if (closed && shownOptions.length === 0) renderOptions(command.options);
+    openForm.hidden = closed || command.expect === "stage" || command.expect === "pose";
+    if (command.expect === "confirmation" && shownOptions.length === 0) {
+      renderOptions([{ value: "yes", text: ui.yes }, { value: "no", text: ui.no }]);
+      openForm.hidden = true;
+    }
+    if (!openForm.hidden) { openInput.value = ""; openInput.focus(); }
+    listening.hidden = false;
+    setState(ui.your_turn);
+    if (earlyAnswer !== null) {
+      const early = earlyAnswer;
+      earlyAnswer = null;
+      answer(early.value, early.raw, early.channel);
+      return;
+    }
+    const id = command.id;
+    listenTimer = window.setTimeout(function () {
+      if (currentListen !== null && currentListen.id === id) {
+        stopListening();
+        send({ type: "no_answer", command_id: id, reason: "timeout" });
+        setState(ui.no_answer);
+      }
+    }, Math.max(0.2, command.timeout_s) * 1000);
+  }
+
+  const behaviorText = {
+    call_patient: ui.call_patient,
+    call_doctor: ui.call_doctor,
+    wait_charge: ui.wait_charge,
+    pause: ui.paused,
+  };
+
+  function runBehavior(command) {
+    const text = behaviorText[command.name];
+    if (text === undefined) {
+      send({ type: "failed", command_id: command.id, reason: "the tablet cannot run behaviour " + command.name });
+      return;
+    }
+    actText.textContent = text;
+    speak(text, lang).then(function () { send({ type: "done", command_id: command.id }); });
+  }
+
+  function handle(message) {
+    switch (message.type) {
+      case "say":
+        earlyAnswer = null;
+        if (message.lang) lang = message.lang;
+        renderOptions([]);
+        openForm.hidden = true;
+        actText.textContent = message.text;
+        setState(ui.listen_to_me);
+        speak(message.text, message.lang).then(function () { send({ type: "done", command_id: message.id }); });
+        break;
+      case "show_options":
+        renderOptions(message.options);
+        send({ type: "done", command_id: message.id });
+        break;
+      case "clear_screen":
+        clearScreen();
+        send({ type: "done", command_id: message.id });
+        break;
+      case "listen":
+        startListen(message);
+        break;
+      case "run_behavior":
+        runBehavior(message);
+        break;
+      case "call_supervisor":
+        actText.textContent = message.message || ui.call_doctor;
+        setState(ui.call_doctor);
+        send({ type: "done", command_id: message.id });
+        break;
+      case "restore":
+        // After a reload: put back what was on screen and re-run the open commands.
+        clearScreen();
+        if (message.text) actText.textContent = message.text;
+        if (message.options) renderOptions(message.options);
+        (message.pending || []).forEach(handle);
+        break;
+      case "status":
+        if (message.status === "paused") setState(ui.paused);
+        else if (message.status === "waiting") setState(ui.waiting);
+        else if (message.status === "running") setState(ui.listen_to_me);
+        break;
+      case "ended":
+        ended = true;
+        stopListening();
+        renderOptions([]);
+        openForm.hidden = true;
+        actText.textContent = message.text || ui.finished;
+        setState(ui.finished);
+        helpButton.disabled = true;
+        break;
+      default:
+        break;
+    }
+  }
+
+  openForm.addEventListener("submit", function (event) {
+    event.preventDefault();
+    const text = openInput.value.trim();
+    if (text) answer(text, text, "typed");
+  });
+
+  helpButton.addEventListener("click", function () {
+    send({ type: "doctor_requested" });
+    setState(ui.help_coming);
+  });
+
+  function connect() {
+    const scheme = window.location.protocol === "https:" ? "wss" : "ws";
+    socket = new WebSocket(scheme + "://" + window.location.host + "/ws/tablet");
+    socket.onopen = function () { setState(ui.waiting); };
+    socket.onmessage = function (event) {
+      let message;
+      try { message = JSON.parse(event.data); } catch (error) { return; }
+      handle(message);
+    };
+    socket.onclose = function (event) {
+      stopListening();
+      if (ended) return;
+      if (event.code === 4401 || event.code === 4403) {
+        setState(ui.not_paired);
+        window.setTimeout(function () { window.location.reload(); }, 1500);
+        return;
+      }
+      setState(ui.reconnecting);
+      window.setTimeout(connect, 1000);
+    };
+  }
+
+  if (window.speechSynthesis && window.speechSynthesis.getVoices) window.speechSynthesis.getVoices();
+  connect();
+})();

@@ -1,0 +1,499 @@
+"""Persistent storage: clinicians, patients (pseudonymous codes), sessions, answers,
+journals, scores and uploaded tasks, through SQLAlchemy (SQLite by default).
+
+Every answer and journal record is committed as it arrives, so a server killed
+mid-session loses nothing already said; at start-up, sessions that were live are
+marked ``interrupted`` and keep every answer recorded so far.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+import secrets
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
+from dataclasses import dataclass
+from datetime import UTC, datetime
+from typing import Any
+
+from sqlalchemy import (
+    ForeignKey,
+    Integer,
+    String,
+    Text,
+    create_engine,
+    event,
+    func,
+    select,
+    update,
+)
+from sqlalchemy.engine import Engine
+from sqlalchemy.exc import IntegrityError
+from sqlalchemy.orm import DeclarativeBase, Mapped, Session, mapped_column, sessionmaker
+
+from hriplan.errors import HriplanError
+
+PATIENT_CODE_PATTERN = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_-]{1,31}$")
+USERNAME_PATTERN = re.compile(r"^[A-Za-z0-9_.-]{2,40}$")
+TASK_NAME_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_-]{0,47}$")
+
+LIVE_STATUSES = ("waiting", "running", "paused")
+FINAL_STATUSES = ("finished", "stopped", "supervisor", "interrupted", "failed")
+
+
+class StorageError(HriplanError):
+    """A record cannot be stored: duplicate name, bad code, unknown id."""
+
+
+def utcnow() -> datetime:
+    return datetime.now(UTC).replace(tzinfo=None)
+
+
+class Base(DeclarativeBase):
+    pass
+
+
+class Clinician(Base):
+    __tablename__ = "clinicians"
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    username: Mapped[str] = mapped_column(String(40), unique=True)
+    password_hash: Mapped[str] = mapped_column(String(200))
+    is_admin: Mapped[bool] = mapped_column(default=False)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class Patient(Base):
+    __tablename__ = "patients"
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    code: Mapped[str] = mapped_column(String(32), unique=True)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    created_by: Mapped[int | None] = mapped_column(ForeignKey("clinicians.id"))
+
+
+class SessionRow(Base):
+    __tablename__ = "sessions"
+    id: Mapped[str] = mapped_column(String(32), primary_key=True)
+    patient_id: Mapped[int] = mapped_column(ForeignKey("patients.id"))
+    clinician_id: Mapped[int | None] = mapped_column(ForeignKey("clinicians.id"))
+    task_name: Mapped[str] = mapped_column(String(48))
+    task_yaml: Mapped[str] = mapped_column(Text)
+    language: Mapped[str] = mapped_column(String(8))
+    status: Mapped[str] = mapped_column(String(16), default="waiting")
+    end_reason: Mapped[str | None] = mapped_column(Text, default=None)
+    pairing_code_hash: Mapped[str | None] = mapped_column(String(64), default=None)
+    pairing_expires_at: Mapped[datetime | None] = mapped_column(default=None)
+    tablet_token_hash: Mapped[str | None] = mapped_column(String(64), default=None)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    started_at: Mapped[datetime | None] = mapped_column(default=None)
+    ended_at: Mapped[datetime | None] = mapped_column(default=None)
+    result_json: Mapped[str | None] = mapped_column(Text, default=None)
+
+
+class AnswerRow(Base):
+    __tablename__ = "answers"
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    session_id: Mapped[str] = mapped_column(ForeignKey("sessions.id"), index=True)
+    component: Mapped[str] = mapped_column(String(80))
+    act: Mapped[str | None] = mapped_column(String(80), default=None)
+    value: Mapped[str | None] = mapped_column(Text, default=None)
+    attempt: Mapped[int] = mapped_column(default=1)
+    modality: Mapped[str] = mapped_column(String(16), default="touch")
+    at: Mapped[datetime] = mapped_column(default=utcnow)
+
+
+class JournalRow(Base):
+    __tablename__ = "journal"
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    session_id: Mapped[str] = mapped_column(ForeignKey("sessions.id"), index=True)
+    seq: Mapped[int] = mapped_column()
+    kind: Mapped[str] = mapped_column(String(32))
+    at: Mapped[datetime] = mapped_column(default=utcnow)
+    payload_json: Mapped[str] = mapped_column(Text)
+
+
+class TaskRow(Base):
+    __tablename__ = "tasks"
+    id: Mapped[int] = mapped_column(Integer, primary_key=True)
+    name: Mapped[str] = mapped_column(String(48), unique=True)
+    yaml_text: Mapped[str] = mapped_column(Text)
+    created_at: Mapped[datetime] = mapped_column(default=utcnow)
+    created_by: Mapped[int | None] = mapped_column(ForeignKey("clinicians.id"))
+
+
+class SettingRow(Base):
+    __tablename__ = "settings"
+    key: Mapped[str] = mapped_column(String(40), primary_key=True)
+    value: Mapped[str] = mapped_column(Text)
+
+
+@dataclass(frozen=True, slots=True)
+class SessionView:
+    """A session as the pages show it (detached from the database)."""
+
+    id: str
+    patient_code: str
+    task_name: str
+    language: str
+    status: str
+    end_reason: str | None
+    created_at: datetime
+    started_at: datetime | None
+    ended_at: datetime | None
+    result: Mapping[str, Any] | None
+    paired: bool
+
+
+@dataclass(frozen=True, slots=True)
+class AnswerView:
+    component: str
+    act: str | None
+    value: str | None
+    attempt: int
+    modality: str
+    at: datetime
+
+
+@dataclass(frozen=True, slots=True)
+class JournalView:
+    seq: int
+    kind: str
+    at: datetime
+    payload: Mapping[str, Any]
+
+
+class Store:
+    """All database access of the web app; each method is one short transaction."""
+
+    def __init__(self, url: str) -> None:
+        connect_args: dict[str, Any] = {}
+        if url.startswith("sqlite"):
+            connect_args["check_same_thread"] = False
+        self.engine: Engine = create_engine(url, connect_args=connect_args)
+        if url.startswith("sqlite"):
+            event.listen(self.engine, "connect", _sqlite_pragmas)
+        Base.metadata.create_all(self.engine)
+        self._sessions = sessionmaker(self.engine, expire_on_commit=False)
+
+    def close(self) -> None:
+        self.engine.dispose()
+
+    @contextmanager
+    def _tx(self) -> Iterator[Session]:
+        with self._sessions.begin() as session:
+            yield session
+
+    # --- settings -------------------------------------------------------------------
+    def get_setting(self, key: str) -> str | None:
+        with self._tx() as db:
+            row = db.get(SettingRow, key)
+            return None if row is None else row.value
+
+    def set_setting(self, key: str, value: str | None) -> None:
+        with self._tx() as db:
+            row = db.get(SettingRow, key)
+            if value is None:
+                if row is not None:
+                    db.delete(row)
+            elif row is None:
+                db.add(SettingRow(key=key, value=value))
+            else:
+                row.value = value
+
+    def secret_key(self) -> str:
+        """The server's signing key, created on first use and kept across restarts."""
+        existing = self.get_setting("secret_key")
+        if existing:
+            return existing
+        key = secrets.token_urlsafe(48)
+        try:
+            with self._tx() as db:
+                db.add(SettingRow(key="secret_key", value=key))
+        except IntegrityError:
+            stored = self.get_setting("secret_key")
+            assert stored is not None
+            return stored
+        return key
+
+    # --- clinicians -----------------------------------------------------------------
+    def clinician_count(self) -> int:
+        with self._tx() as db:
+            return int(db.scalar(select(func.count()).select_from(Clinician)) or 0)
+
+    def add_clinician(self, username: str, password_hash: str, *, is_admin: bool) -> int:
+        if not USERNAME_PATTERN.match(username):
+            raise StorageError(
+                f"invalid user name {username!r}",
+                hint="use 2-40 letters, digits, '.', '_' or '-'",
+            )
+        try:
+            with self._tx() as db:
+                row = Clinician(username=username, password_hash=password_hash, is_admin=is_admin)
+                db.add(row)
+                db.flush()
+                return row.id
+        except IntegrityError:
+            raise StorageError(f"user {username!r} already exists") from None
+
+    def clinician_by_name(self, username: str) -> Clinician | None:
+        with self._tx() as db:
+            return db.scalar(select(Clinician).where(Clinician.username == username))
+
+    def clinician_by_id(self, clinician_id: int) -> Clinician | None:
+        with self._tx() as db:
+            return db.get(Clinician, clinician_id)
+
+    def set_password_hash(self, clinician_id: int, password_hash: str) -> None:
+        with self._tx() as db:
+            row = db.get(Clinician, clinician_id)
+            if row is not None:
+                row.password_hash = password_hash
+
+    # --- patients -------------------------------------------------------------------
+    def add_patient(self, code: str, clinician_id: int | None) -> int:
+        code = code.strip()
+        if not PATIENT_CODE_PATTERN.match(code):
+            raise StorageError(
+                f"invalid patient code {code!r}",
+                hint="a pseudonymous code of 2-32 letters, digits, '_' or '-' (never a name)",
+            )
+        try:
+            with self._tx() as db:
+                row = Patient(code=code, created_by=clinician_id)
+                db.add(row)
+                db.flush()
+                return row.id
+        except IntegrityError:
+            raise StorageError(f"patient code {code!r} is already registered") from None
+
+    def patients(self) -> list[tuple[int, str, datetime]]:
+        with self._tx() as db:
+            rows = db.scalars(select(Patient).order_by(Patient.code)).all()
+            return [(p.id, p.code, p.created_at) for p in rows]
+
+    def patient_id(self, code: str) -> int | None:
+        with self._tx() as db:
+            row = db.scalar(select(Patient).where(Patient.code == code))
+            return None if row is None else row.id
+
+    # --- tasks ----------------------------------------------------------------------
+    def save_task(self, name: str, yaml_text: str, clinician_id: int | None) -> None:
+        if not TASK_NAME_PATTERN.match(name):
+            raise StorageError(
+                f"invalid task name {name!r}",
+                hint="lower-case letters, digits, '_' or '-', at most 48 characters",
+            )
+        try:
+            with self._tx() as db:
+                db.add(TaskRow(name=name, yaml_text=yaml_text, created_by=clinician_id))
+        except IntegrityError:
+            raise StorageError(
+                f"a saved task named {name!r} already exists", hint="choose another name"
+            ) from None
+
+    def task_yaml(self, name: str) -> str | None:
+        with self._tx() as db:
+            row = db.scalar(select(TaskRow).where(TaskRow.name == name))
+            return None if row is None else row.yaml_text
+
+    def task_names(self) -> list[str]:
+        with self._tx() as db:
+            return list(db.scalars(select(TaskRow.name).order_by(TaskRow.name)).all())
+
+    # --- sessions -------------------------------------------------------------------
+    def create_session(
+        self,
+        *,
+        patient_id: int,
+        clinician_id: int | None,
+        task_name: str,
+        task_yaml: str,
+        language: str,
+        pairing_code_hash: str,
+        pairing_expires_at: datetime,
+    ) -> str:
+        session_id = secrets.token_hex(8)
+        with self._tx() as db:
+            db.add(
+                SessionRow(
+                    id=session_id,
+                    patient_id=patient_id,
+                    clinician_id=clinician_id,
+                    task_name=task_name,
+                    task_yaml=task_yaml,
+                    language=language,
+                    pairing_code_hash=pairing_code_hash,
+                    pairing_expires_at=pairing_expires_at,
+                )
+            )
+        return session_id
+
+    def session_row(self, session_id: str) -> SessionRow | None:
+        with self._tx() as db:
+            return db.get(SessionRow, session_id)
+
+    def session_view(self, session_id: str) -> SessionView | None:
+        with self._tx() as db:
+            row = db.get(SessionRow, session_id)
+            if row is None:
+                return None
+            patient = db.get(Patient, row.patient_id)
+            return _view(row, patient.code if patient else "?")
+
+    def sessions(self, limit: int = 100) -> list[SessionView]:
+        with self._tx() as db:
+            stmt = (
+                select(SessionRow, Patient.code)
+                .join(Patient, Patient.id == SessionRow.patient_id)
+                .order_by(SessionRow.created_at.desc())
+                .limit(limit)
+            )
+            return [_view(row, code) for row, code in db.execute(stmt).all()]
+
+    def set_status(
+        self, session_id: str, status: str, *, end_reason: str | None = None
+    ) -> None:
+        with self._tx() as db:
+            row = db.get(SessionRow, session_id)
+            if row is None:
+                raise StorageError(f"no session {session_id!r}")
+            row.status = status
+            if status == "running" and row.started_at is None:
+                row.started_at = utcnow()
+            if status in FINAL_STATUSES:
+                row.ended_at = utcnow()
+                row.end_reason = end_reason
+
+    def set_result(self, session_id: str, result: Mapping[str, Any]) -> None:
+        with self._tx() as db:
+            row = db.get(SessionRow, session_id)
+            if row is not None:
+                row.result_json = json.dumps(result, default=str)
+
+    def pair(self, session_id: str, code_hash: str, token_hash: str) -> bool:
+        """Consume the one-time pairing code; ``True`` if it matched and was still valid."""
+        with self._tx() as db:
+            result = db.execute(
+                update(SessionRow)
+                .where(
+                    SessionRow.id == session_id,
+                    SessionRow.pairing_code_hash == code_hash,
+                    SessionRow.pairing_expires_at > utcnow(),
+                    SessionRow.status.in_(LIVE_STATUSES),
+                )
+                .values(pairing_code_hash=None, tablet_token_hash=token_hash)
+            )
+            return bool(result.rowcount)  # type: ignore[attr-defined]
+
+    def session_for_pairing_code(self, code_hash: str) -> str | None:
+        with self._tx() as db:
+            return db.scalar(
+                select(SessionRow.id).where(SessionRow.pairing_code_hash == code_hash)
+            )
+
+    def session_for_tablet_token(self, token_hash: str) -> str | None:
+        with self._tx() as db:
+            return db.scalar(
+                select(SessionRow.id).where(SessionRow.tablet_token_hash == token_hash)
+            )
+
+    def renew_pairing(self, session_id: str, code_hash: str, expires_at: datetime) -> None:
+        """Issue a new pairing code; the tablet paired so far loses access."""
+        with self._tx() as db:
+            row = db.get(SessionRow, session_id)
+            if row is None:
+                raise StorageError(f"no session {session_id!r}")
+            row.pairing_code_hash = code_hash
+            row.pairing_expires_at = expires_at
+            row.tablet_token_hash = None
+
+    def mark_interrupted(self) -> list[str]:
+        """Mark every session left live by a previous server process as interrupted."""
+        with self._tx() as db:
+            ids = list(
+                db.scalars(select(SessionRow.id).where(SessionRow.status.in_(LIVE_STATUSES)))
+            )
+            for session_id in ids:
+                row = db.get(SessionRow, session_id)
+                assert row is not None
+                row.status = "interrupted"
+                row.ended_at = utcnow()
+                row.end_reason = "the server stopped while the session was running"
+                row.pairing_code_hash = None
+                row.tablet_token_hash = None
+            return ids
+
+    # --- answers and journal --------------------------------------------------------
+    def add_answer(
+        self,
+        session_id: str,
+        *,
+        component: str,
+        act: str | None,
+        value: str | None,
+        attempt: int,
+        modality: str,
+    ) -> None:
+        with self._tx() as db:
+            db.add(
+                AnswerRow(
+                    session_id=session_id,
+                    component=component,
+                    act=act,
+                    value=value,
+                    attempt=attempt,
+                    modality=modality,
+                )
+            )
+
+    def answers(self, session_id: str) -> list[AnswerView]:
+        with self._tx() as db:
+            rows = db.scalars(
+                select(AnswerRow).where(AnswerRow.session_id == session_id).order_by(AnswerRow.id)
+            ).all()
+            return [
+                AnswerView(r.component, r.act, r.value, r.attempt, r.modality, r.at) for r in rows
+            ]
+
+    def add_journal(self, session_id: str, seq: int, kind: str, payload: Mapping[str, Any]) -> None:
+        with self._tx() as db:
+            db.add(
+                JournalRow(
+                    session_id=session_id,
+                    seq=seq,
+                    kind=kind,
+                    payload_json=json.dumps(payload, default=str),
+                )
+            )
+
+    def journal(self, session_id: str, kinds: Sequence[str] | None = None) -> list[JournalView]:
+        with self._tx() as db:
+            stmt = select(JournalRow).where(JournalRow.session_id == session_id)
+            if kinds:
+                stmt = stmt.where(JournalRow.kind.in_(list(kinds)))
+            rows = db.scalars(stmt.order_by(JournalRow.id)).all()
+            return [JournalView(r.seq, r.kind, r.at, json.loads(r.payload_json)) for r in rows]
+
+
+def _view(row: SessionRow, patient_code: str) -> SessionView:
+    return SessionView(
+        id=row.id,
+        patient_code=patient_code,
+        task_name=row.task_name,
+        language=row.language,
+        status=row.status,
+        end_reason=row.end_reason,
+        created_at=row.created_at,
+        started_at=row.started_at,
+        ended_at=row.ended_at,
+        result=json.loads(row.result_json) if row.result_json else None,
+        paired=row.tablet_token_hash is not None,
+    )
+
+
+def _sqlite_pragmas(dbapi_connection: Any, _record: Any) -> None:
+    cursor = dbapi_connection.cursor()
+    cursor.execute("PRAGMA journal_mode=WAL")
+    cursor.execute("PRAGMA synchronous=FULL")
+    cursor.execute("PRAGMA foreign_keys=ON")
+    cursor.close()
