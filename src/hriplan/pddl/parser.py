@@ -1,0 +1,1240 @@
+"""PDDL 2.1 text -> lifted model (:mod:`hriplan.pddl.model`).
+
+Two stages: a reader (one compiled regex, ``;`` comments, parenthesis
+balance) builds a tree of symbols and lists that remember their offsets; a
+builder walks the tree into model objects and checks names, arities and types.
+
+Lenient where IPC files are sloppy (a :class:`PddlWarning` is issued): a
+missing or incomplete ``:requirements``, n-ary ``+``/``*``, ``total-time`` in a
+metric, a parent type that is used but never declared. Strict where meaning is
+at stake: every such error is a :class:`~hriplan.errors.PddlSyntaxError` or
+:class:`~hriplan.errors.PddlSemanticError` with file, line, column, the
+enclosing construct and a hint.
+"""
+
+from __future__ import annotations
+
+import bisect
+import difflib
+import re
+import warnings
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+from typing import NoReturn
+
+from hriplan.errors import PddlError, PddlSemanticError, PddlSyntaxError, UnsupportedFeatureError
+from hriplan.pddl.diagnostics import PddlWarning
+from hriplan.pddl.model import (
+    NUMBER_TYPE,
+    OBJECT_TYPE,
+    TRUE,
+    Action,
+    And,
+    AndEffect,
+    ArithmeticOperator,
+    AssignOperator,
+    Atom,
+    AtomEffect,
+    BinaryOp,
+    Comparison,
+    ComparisonOperator,
+    Condition,
+    ConditionalEffect,
+    Domain,
+    Effect,
+    Equals,
+    Exists,
+    Expression,
+    FluentRef,
+    Forall,
+    ForallEffect,
+    FunctionDef,
+    Imply,
+    Metric,
+    MetricDirection,
+    Negate,
+    Not,
+    Number,
+    NumericEffect,
+    NumericInit,
+    Or,
+    PredicateDef,
+    Problem,
+    SourceLocation,
+    TypeDef,
+    TypedName,
+    is_variable,
+)
+from hriplan.pddl.typing_index import TypeHierarchy
+
+__all__ = ["load_domain", "load_problem", "parse_domain", "parse_problem"]
+
+# One token: a parenthesis, a comment (skipped), or a run of anything else.
+# Whitespace between tokens is skipped by finditer itself.
+_TOKEN_RE = re.compile(r"[()]|;[^\n]*|[^\s();]+")
+_NUMBER_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
+_NEWLINE_RE = re.compile(r"\n")
+
+TOTAL_TIME = "total-time"
+TOTAL_COST = "total-cost"
+
+_DOMAIN_SECTIONS = (
+    ":requirements",
+    ":types",
+    ":constants",
+    ":predicates",
+    ":functions",
+    ":action",
+)
+_UNSUPPORTED_SECTIONS = {
+    ":durative-action": "durative actions (PDDL 2.1 level 3)",
+    ":derived": "derived predicates (PDDL 2.2)",
+    ":constraints": "state-trajectory constraints (PDDL 3)",
+    ":process": "processes (PDDL+)",
+    ":event": "events (PDDL+)",
+}
+_PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal", ":metric")
+_PROBLEM_UNSUPPORTED = {":constraints": "state-trajectory constraints (PDDL 3)"}
+# Section keywords that can only open a list directly under (define …).
+_TOP_SECTIONS = frozenset(
+    (*_DOMAIN_SECTIONS, *_UNSUPPORTED_SECTIONS, *_PROBLEM_SECTIONS, ":objects", ":init")
+)
+_ACTION_KEYS = (":parameters", ":precondition", ":effect")
+
+_COMPARISONS: frozenset[str] = frozenset(("<", "<=", "=", ">=", ">"))
+_ARITHMETIC: frozenset[str] = frozenset(("+", "-", "*", "/"))
+_ASSIGNS: frozenset[str] = frozenset(("assign", "increase", "decrease", "scale-up", "scale-down"))
+_CONNECTIVES = frozenset(("and", "or", "not", "imply", "exists", "forall", "when"))
+
+# What each requirement switches on; composite requirements name several.
+_REQUIREMENT_FEATURES: dict[str, tuple[str, ...]] = {
+    ":strips": (),
+    ":typing": (":typing",),
+    ":negative-preconditions": (":negative-preconditions",),
+    ":disjunctive-preconditions": (":disjunctive-preconditions",),
+    ":equality": (":equality",),
+    ":existential-preconditions": (":existential-preconditions",),
+    ":universal-preconditions": (":universal-preconditions",),
+    ":quantified-preconditions": (":existential-preconditions", ":universal-preconditions"),
+    ":conditional-effects": (":conditional-effects",),
+    ":numeric-fluents": (":numeric-fluents",),
+    ":fluents": (":numeric-fluents",),
+    ":action-costs": (":action-costs",),
+    ":adl": (
+        ":typing",
+        ":negative-preconditions",
+        ":disjunctive-preconditions",
+        ":equality",
+        ":existential-preconditions",
+        ":universal-preconditions",
+        ":conditional-effects",
+    ),
+    # Accepted so that files declaring them load; the constructs they enable
+    # are rejected where they appear.
+    ":durative-actions": (),
+    ":duration-inequalities": (),
+    ":continuous-effects": (),
+    ":derived-predicates": (),
+    ":timed-initial-literals": (),
+    ":preferences": (),
+    ":constraints": (),
+    ":object-fluents": (),
+}
+
+
+# ---------------------------------------------------------------------- reader
+
+
+class _Sym:
+    """A symbol (already lower-cased) and its offset in the text."""
+
+    __slots__ = ("pos", "text")
+
+    def __init__(self, text: str, pos: int) -> None:
+        self.text = text
+        self.pos = pos
+
+    def __repr__(self) -> str:
+        return self.text
+
+
+class _List:
+    """A parenthesised list; ``pos`` is the offset of its ``(``."""
+
+    __slots__ = ("items", "pos")
+
+    def __init__(self, pos: int) -> None:
+        self.items: list[_Node] = []
+        self.pos = pos
+
+    def __repr__(self) -> str:
+        return "(" + " ".join(map(repr, self.items)) + ")"
+
+    def head(self) -> str | None:
+        """The first item's text when it is a symbol."""
+        if self.items and isinstance(self.items[0], _Sym):
+            return self.items[0].text
+        return None
+
+
+_Node = _Sym | _List
+
+
+class _Source:
+    """The text being read: turns offsets into line:col and builds errors and warnings."""
+
+    __slots__ = ("_newlines", "file", "text")
+
+    def __init__(self, text: str, file: str | None) -> None:
+        self.text = text
+        self.file = file
+        self._newlines: list[int] | None = None
+
+    def line_col(self, pos: int) -> tuple[int, int]:
+        if self._newlines is None:
+            self._newlines = [m.start() for m in _NEWLINE_RE.finditer(self.text)]
+        line_index = bisect.bisect_left(self._newlines, pos)
+        line_start = self._newlines[line_index - 1] + 1 if line_index else 0
+        return line_index + 1, pos - line_start + 1
+
+    def location(self, pos: int) -> SourceLocation:
+        line, column = self.line_col(pos)
+        return SourceLocation(self.file, line, column)
+
+    def error(
+        self,
+        kind: type[PddlError],
+        message: str,
+        pos: int,
+        context: str | None = None,
+        hint: str | None = None,
+    ) -> PddlError:
+        line, column = self.line_col(pos)
+        return kind(message, file=self.file, line=line, column=column, context=context, hint=hint)
+
+    def warn(self, message: str, pos: int, context: str | None = None) -> None:
+        line, column = self.line_col(pos)
+        warnings.warn(
+            PddlWarning(message, file=self.file, line=line, column=column, context=context),
+            stacklevel=5,
+        )
+
+
+def _read(src: _Source) -> list[_Node]:
+    """Tokenize and build the tree of top-level forms; checks parenthesis balance."""
+    top: list[_Node] = []
+    stack: list[_List] = []
+    items = top
+    for match in _TOKEN_RE.finditer(src.text):
+        token = match.group()
+        first = token[0]
+        if first == "(":
+            node = _List(match.start())
+            items.append(node)
+            stack.append(node)
+            items = node.items
+        elif first == ")":
+            if not stack:
+                raise src.error(
+                    PddlSyntaxError,
+                    "unexpected ')': no '(' is open here",
+                    match.start(),
+                    hint="delete this ')' or add the '(' it was meant to close",
+                )
+            stack.pop()
+            items = stack[-1].items if stack else top
+        elif first != ";":
+            text = token.lower()
+            if not items and len(stack) > 2 and text in _TOP_SECTIONS:
+                _misplaced_section(src, stack, text, match.start())
+            items.append(_Sym(text, match.start()))
+    if stack:
+        innermost = stack[-1]
+        line, column = src.line_col(innermost.pos)
+        what = _describe(innermost)
+        extra = f" ({len(stack)} lists are still open)" if len(stack) > 1 else ""
+        raise src.error(
+            PddlSyntaxError,
+            f"unclosed '(' {what}: the file ends before its ')'{extra}",
+            innermost.pos,
+            hint=f"add the missing ')' for the list opened at line {line}, column {column}",
+        )
+    return top
+
+
+def _misplaced_section(src: _Source, stack: list[_List], section: str, pos: int) -> NoReturn:
+    """A ``(:action`` (etc.) nested inside a construct: that construct was never closed."""
+    unclosed = stack[-2]
+    line, column = src.line_col(pos)
+    raise src.error(
+        PddlSyntaxError,
+        f"unclosed '(' {_describe(unclosed)}: '({section}' at line {line}, column {column} "
+        "is inside it",
+        unclosed.pos,
+        hint="a ')' is missing somewhere between these two places",
+    )
+
+
+def _describe(node: _List) -> str:
+    """A short description of a list for messages: ``'(:action move'``."""
+    words: list[str] = []
+    for item in node.items[:2]:
+        if not isinstance(item, _Sym):
+            break
+        words.append(item.text)
+    return f"'({' '.join(words)}'" if words else "'('"
+
+
+def _close_matches(word: str, candidates: Iterable[str]) -> str | None:
+    """A ``did you mean …?`` hint, or None."""
+    matches = difflib.get_close_matches(word, list(candidates), n=3, cutoff=0.6)
+    if not matches:
+        return None
+    return "did you mean " + " or ".join(f"'{m}'" for m in matches) + "?"
+
+
+def _is_number(text: str) -> bool:
+    return _NUMBER_RE.fullmatch(text) is not None
+
+
+def _signature(name: str, parameters: Sequence[TypedName]) -> str:
+    parts = [name]
+    for parameter in parameters:
+        parts.append(f"{parameter.name} - {_type_text(parameter.types)}")
+    return "(" + " ".join(parts) + ")"
+
+
+def _type_text(types: Sequence[str]) -> str:
+    return types[0] if len(types) == 1 else "(either " + " ".join(types) + ")"
+
+
+# --------------------------------------------------------------------- builder
+
+
+class _Builder:
+    """Shared machinery of the domain and problem builders."""
+
+    def __init__(self, src: _Source) -> None:
+        self.src = src
+        self.context: str | None = None
+        self.hierarchy = TypeHierarchy(())
+        self.predicates: dict[str, PredicateDef] = {}
+        self.functions: dict[str, FunctionDef] = {}
+        # constant/object name -> types; None means "unchecked" (problem without domain)
+        self.objects: dict[str, tuple[str, ...]] | None = {}
+        self.checked = True
+        self.used_features: dict[str, int] = {}
+        self.in_metric = False
+
+    # -- errors -------------------------------------------------------------
+
+    def syntax(self, message: str, node: _Node, hint: str | None = None) -> NoReturn:
+        raise self.src.error(PddlSyntaxError, message, node.pos, self.context, hint)
+
+    def semantic(self, message: str, node: _Node, hint: str | None = None) -> NoReturn:
+        raise self.src.error(PddlSemanticError, message, node.pos, self.context, hint)
+
+    def unsupported(self, message: str, node: _Node, hint: str | None = None) -> NoReturn:
+        raise self.src.error(UnsupportedFeatureError, message, node.pos, self.context, hint)
+
+    def warn(self, message: str, node: _Node) -> None:
+        self.src.warn(message, node.pos, self.context)
+
+    def use(self, feature: str, node: _Node) -> None:
+        """Remember the first place a requirement-guarded feature is used."""
+        if feature not in self.used_features:
+            self.used_features[feature] = node.pos
+
+    # -- small readers -------------------------------------------------------
+
+    def symbol(self, node: _Node, what: str) -> str:
+        if not isinstance(node, _Sym):
+            self.syntax(f"expected {what}, found a list", node)
+        return node.text
+
+    def name(self, node: _Node, what: str) -> str:
+        """A name that is not a variable, a number or a keyword."""
+        text = self.symbol(node, what)
+        if is_variable(text) or text.startswith(":") or _is_number(text) or text == "-":
+            self.syntax(f"expected {what}, found '{text}'", node)
+        return text
+
+    def list_node(self, node: _Node, what: str) -> _List:
+        if not isinstance(node, _List):
+            self.syntax(f"expected {what} in parentheses, found '{node.text}'", node)
+        return node
+
+    def requirements(self, node: _List) -> tuple[str, ...]:
+        result: list[str] = []
+        for item in node.items[1:]:
+            text = self.symbol(item, "a requirement such as :typing")
+            if text not in _REQUIREMENT_FEATURES:
+                hint = _close_matches(text, _REQUIREMENT_FEATURES)
+                if not text.startswith(":"):
+                    self.syntax(f"'{text}' is not a requirement (they start with ':')", item, hint)
+                self.warn(f"unknown requirement '{text}' ignored", item)
+            if text not in result:
+                result.append(text)
+        return tuple(result)
+
+    def check_requirements(self, declared: tuple[str, ...] | None, root: _List) -> None:
+        """Warn (do not fail) for every feature used without its requirement."""
+        if declared is None:
+            if self.used_features:
+                names = " ".join(sorted(self.used_features))
+                self.src.warn(f"no :requirements section; assuming {names}", root.pos)
+            return
+        enabled: set[str] = set()
+        for requirement in declared:
+            enabled.update(_REQUIREMENT_FEATURES.get(requirement, ()))
+        for feature, pos in self.used_features.items():
+            if feature in enabled:
+                continue
+            if feature == ":action-costs" and ":numeric-fluents" in enabled:
+                continue
+            self.src.warn(f"requirement {feature} is used but not declared", pos, self.context)
+
+    def type_ref(self, node: _Node) -> tuple[str, ...]:
+        """A type after ``-``: a name or ``(either t …)``; checked against the hierarchy."""
+        if isinstance(node, _List):
+            if node.head() != "either" or len(node.items) < 2:
+                self.syntax("expected a type name or (either type …)", node)
+            types = tuple(self.name(item, "a type name") for item in node.items[1:])
+            for item in node.items[1:]:
+                self.check_type(item)
+            return tuple(dict.fromkeys(types))
+        self.check_type(node)
+        return (node.text,)
+
+    def check_type(self, node: _Node) -> None:
+        text = self.name(node, "a type name")
+        self.use(":typing", node)
+        if self.checked and text not in self.hierarchy:
+            self.semantic(
+                f"undefined type '{text}'",
+                node,
+                _close_matches(text, self.hierarchy.names) or "declare it in (:types …)",
+            )
+
+    def split_glued_dashes(self, items: Sequence[_Node]) -> list[_Node]:
+        """``-object`` (a missing space, seen in IPC files) -> ``-`` ``object``, with a warning."""
+        result: list[_Node] = []
+        for item in items:
+            if isinstance(item, _Sym) and len(item.text) > 1 and item.text[0] == "-" and not (
+                _is_number(item.text)
+            ):
+                self.warn(f"'{item.text}' read as '- {item.text[1:]}'", item)
+                result.append(_Sym("-", item.pos))
+                result.append(_Sym(item.text[1:], item.pos + 1))
+            else:
+                result.append(item)
+        return result
+
+    def typed_list(
+        self, items: Sequence[_Node], what: str, variables: bool
+    ) -> list[tuple[_Sym, tuple[str, ...]]]:
+        """``a b - t c - (either u v) d`` -> [(a, (t,)), (b, (t,)), (c, (u, v)), (d, (object,))]."""
+        items = self.split_glued_dashes(items)
+        result: list[tuple[_Sym, tuple[str, ...]]] = []
+        pending: list[_Sym] = []
+        index = 0
+        while index < len(items):
+            item = items[index]
+            if isinstance(item, _Sym) and item.text == "-":
+                if not pending:
+                    self.syntax(f"'-' must follow at least one {what}", item)
+                if index + 1 >= len(items):
+                    self.syntax("expected a type after '-'", item)
+                types = self.type_ref(items[index + 1])
+                result.extend((sym, types) for sym in pending)
+                pending = []
+                index += 2
+                continue
+            if not isinstance(item, _Sym):
+                self.syntax(f"expected {what}, found a list", item)
+            text = item.text
+            if variables and not is_variable(text):
+                self.syntax(f"expected a variable (?name), found '{text}'", item)
+            if not variables:
+                self.name(item, what)
+            if variables and len(text) == 1:
+                self.syntax("a variable needs a name after '?'", item)
+            pending.append(item)
+            index += 1
+        result.extend((sym, (OBJECT_TYPE,)) for sym in pending)
+        return result
+
+    def variables(self, node: _Node, scope: dict[str, tuple[str, ...]]) -> tuple[
+        tuple[TypedName, ...], dict[str, tuple[str, ...]]
+    ]:
+        """A ``(?x - t …)`` list: the typed variables and the scope extended with them."""
+        parameters = self.list_node(node, "a list of variables")
+        seen: set[str] = set()
+        declared: list[TypedName] = []
+        inner = dict(scope)
+        for sym, types in self.typed_list(parameters.items, "variable", variables=True):
+            if sym.text in seen:
+                self.semantic(f"variable '{sym.text}' is declared twice", sym)
+            seen.add(sym.text)
+            declared.append(TypedName(sym.text, types))
+            inner[sym.text] = types
+        return tuple(declared), inner
+
+    # -- terms ---------------------------------------------------------------
+
+    def term(
+        self,
+        node: _Node,
+        scope: dict[str, tuple[str, ...]],
+        expected: TypedName | None,
+        owner: str,
+    ) -> str:
+        """A variable in scope or a declared constant/object fitting ``expected``'s type."""
+        if isinstance(node, _List):
+            self.syntax(
+                f"expected an object or variable as argument of '{owner}', found a list",
+                node,
+                "function values cannot be arguments in PDDL 2.1",
+            )
+        text = node.text
+        if is_variable(text):
+            if text not in scope:
+                hint = _close_matches(text, scope)
+                if hint is None:
+                    names = " ".join(scope) or "none"
+                    hint = f"variables in scope: {names}"
+                self.semantic(f"undeclared variable '{text}'", node, hint)
+            return text
+        if self.objects is None:
+            return text
+        types = self.objects.get(text)
+        if types is None:
+            hint = _close_matches(text, self.objects)
+            if text in self.predicates or text in self.functions:
+                hint = f"'{text}' is a {'predicate' if text in self.predicates else 'function'}"
+                hint += "; did a '(' go missing?"
+            self.semantic(f"undefined object or constant '{text}'", node, hint)
+        if expected is not None and not self.hierarchy.compatible(types, expected.types):
+            self.semantic(
+                f"'{text}' is of type {_type_text(types)}, but '{owner}' expects "
+                f"{expected.name} - {_type_text(expected.types)}",
+                node,
+            )
+        return text
+
+    def arguments(
+        self,
+        node: _List,
+        parameters: tuple[TypedName, ...] | None,
+        scope: dict[str, tuple[str, ...]],
+        kind: str,
+    ) -> tuple[str, ...]:
+        name = node.items[0]
+        assert isinstance(name, _Sym)
+        args = node.items[1:]
+        if parameters is not None and len(args) != len(parameters):
+            count = len(parameters)
+            self.semantic(
+                f"{kind} '{name.text}' takes {count} argument{'s' if count != 1 else ''}, "
+                f"got {len(args)}",
+                node,
+                f"declared as {_signature(name.text, parameters)}",
+            )
+        if parameters is None:
+            return tuple(self.term(arg, scope, None, name.text) for arg in args)
+        return tuple(
+            self.term(arg, scope, parameter, name.text)
+            for arg, parameter in zip(args, parameters, strict=True)
+        )
+
+    def atom(self, node: _List, scope: dict[str, tuple[str, ...]]) -> Atom:
+        head = node.items[0] if node.items else None
+        if head is None:
+            self.syntax("expected an atom (predicate argument …), found '()'", node)
+        predicate = self.symbol(head, "a predicate name")
+        if predicate.startswith(":") or is_variable(predicate) or _is_number(predicate):
+            self.syntax(f"expected a predicate name, found '{predicate}'", head)
+        definition = self.predicates.get(predicate)
+        if definition is None and self.checked:
+            hint: str | None
+            if predicate in self.functions:
+                hint = f"'{predicate}' is a function: compare it, e.g. (> ({predicate} …) 0)"
+            else:
+                hint = _close_matches(predicate, self.predicates)
+            self.semantic(f"undefined predicate '{predicate}'", head, hint)
+        parameters = definition.parameters if definition is not None else None
+        return Atom(predicate, self.arguments(node, parameters, scope, "predicate"))
+
+    # -- numeric expressions -------------------------------------------------
+
+    def expression(self, node: _Node, scope: dict[str, tuple[str, ...]]) -> Expression:
+        if isinstance(node, _Sym):
+            text = node.text
+            if _is_number(text):
+                return Number(float(text))
+            if text == TOTAL_TIME and self.in_metric:
+                return FluentRef(TOTAL_TIME)
+            if text in self.functions or (not self.checked and not is_variable(text)):
+                self.warn(f"0-ary function '{text}' written without parentheses", node)
+                return self.fluent(_bare_call(node), scope)
+            if is_variable(text):
+                self.unsupported(
+                    f"variable '{text}' used as a number",
+                    node,
+                    "object fluents are not supported; numbers come from functions",
+                )
+            self.semantic(
+                f"expected a number or a function term, found '{text}'",
+                node,
+                _close_matches(text, self.functions),
+            )
+        head = node.head()
+        if head is None:
+            self.syntax("expected a numeric expression, found '()' or a nested list", node)
+        if head in _ARITHMETIC:
+            return self.arithmetic(node, head, scope)
+        return self.fluent(node, scope)
+
+    def arithmetic(self, node: _List, op: str, scope: dict[str, tuple[str, ...]]) -> Expression:
+        operands = [self.expression(item, scope) for item in node.items[1:]]
+        self.use(":numeric-fluents", node)
+        if not operands:
+            self.syntax(f"'{op}' needs operands", node)
+        if len(operands) == 1:
+            if op == "-":
+                return Negate(operands[0])
+            self.warn(f"'({op} x)' with one operand read as x", node)
+            return operands[0]
+        if len(operands) > 2:
+            self.warn(f"n-ary '{op}' read left-associatively as nested binary '{op}'", node)
+        operator: ArithmeticOperator = op  # type: ignore[assignment]
+        result = operands[0]
+        for operand in operands[1:]:
+            result = BinaryOp(operator, result, operand)
+        return result
+
+    def fluent(self, node: _List, scope: dict[str, tuple[str, ...]]) -> FluentRef:
+        if not node.items:
+            self.syntax("expected a function term (function argument …), found '()'", node)
+        head = node.items[0]
+        name = self.symbol(head, "a function name")
+        if name == TOTAL_TIME and self.in_metric:
+            if len(node.items) > 1:
+                self.semantic("total-time takes no arguments", node)
+            return FluentRef(TOTAL_TIME)
+        definition = self.functions.get(name)
+        if definition is None and self.checked:
+            if name in self.predicates:
+                hint = f"'{name}' is a predicate, not a function"
+            elif name == TOTAL_TIME:
+                hint = "total-time may only appear in the :metric"
+            else:
+                hint = _close_matches(name, self.functions) or "declare it in (:functions …)"
+            self.semantic(f"undefined function '{name}'", head, hint)
+        if name.startswith(":") or is_variable(name) or _is_number(name):
+            self.syntax(f"expected a function name, found '{name}'", head)
+        if name == TOTAL_COST:
+            self.use(":action-costs", node)
+        else:
+            self.use(":numeric-fluents", node)
+        parameters = definition.parameters if definition is not None else None
+        return FluentRef(name, self.arguments(node, parameters, scope, "function"))
+
+    # -- conditions ----------------------------------------------------------
+
+    def condition(self, node: _Node, scope: dict[str, tuple[str, ...]]) -> Condition:
+        if isinstance(node, _Sym):
+            self.syntax(f"expected a condition in parentheses, found '{node.text}'", node)
+        items = node.items
+        if not items:
+            return TRUE
+        head = node.head()
+        if head is None:
+            self.syntax("expected a condition, found a list starting with a list", node)
+        if head == "and":
+            return And(tuple(self.condition(item, scope) for item in items[1:]))
+        if head == "or":
+            self.use(":disjunctive-preconditions", node)
+            return Or(tuple(self.condition(item, scope) for item in items[1:]))
+        if head == "not":
+            self.expect_count(node, 1, "(not condition)")
+            self.use(":negative-preconditions", node)
+            return Not(self.condition(items[1], scope))
+        if head == "imply":
+            self.expect_count(node, 2, "(imply antecedent consequent)")
+            self.use(":disjunctive-preconditions", node)
+            return Imply(self.condition(items[1], scope), self.condition(items[2], scope))
+        if head in ("exists", "forall"):
+            self.expect_count(node, 2, f"({head} (?x - type …) condition)")
+            self.use(
+                ":existential-preconditions" if head == "exists" else ":universal-preconditions",
+                node,
+            )
+            variables, inner = self.variables(items[1], scope)
+            body = self.condition(items[2], inner)
+            return Exists(variables, body) if head == "exists" else Forall(variables, body)
+        if head in _COMPARISONS:
+            self.expect_count(node, 2, f"({head} expression expression)")
+            left, right = items[1], items[2]
+            if head == "=" and self.is_term(left) and self.is_term(right):
+                self.use(":equality", node)
+                return Equals(self.term(left, scope, None, "="), self.term(right, scope, None, "="))
+            self.use(":numeric-fluents", node)
+            operator: ComparisonOperator = head  # type: ignore[assignment]
+            return Comparison(
+                operator, self.expression(left, scope), self.expression(right, scope)
+            )
+        if head in _ASSIGNS or head == "when":
+            self.syntax(f"'{head}' is an effect, not a condition", node)
+        return self.atom(node, scope)
+
+    def is_term(self, node: _Node) -> bool:
+        """An argument of ``=`` that names an object/variable (not a number or function)."""
+        return (
+            isinstance(node, _Sym)
+            and not _is_number(node.text)
+            and node.text not in self.functions
+        )
+
+    def expect_count(self, node: _List, count: int, shape: str) -> None:
+        if len(node.items) - 1 != count:
+            head = node.head()
+            self.syntax(
+                f"'{head}' takes {count} argument{'s' if count != 1 else ''}, "
+                f"got {len(node.items) - 1}",
+                node,
+                f"write it as {shape}",
+            )
+
+    # -- effects -------------------------------------------------------------
+
+    def effect(self, node: _Node, scope: dict[str, tuple[str, ...]]) -> Effect:
+        if isinstance(node, _Sym):
+            self.syntax(f"expected an effect in parentheses, found '{node.text}'", node)
+        items = node.items
+        if not items:
+            return AndEffect(())
+        head = node.head()
+        if head is None:
+            self.syntax("expected an effect, found a list starting with a list", node)
+        if head == "and":
+            return AndEffect(tuple(self.effect(item, scope) for item in items[1:]))
+        if head == "not":
+            self.expect_count(node, 1, "(not (predicate argument …))")
+            inner = self.list_node(items[1], "an atom")
+            if inner.head() in _CONNECTIVES or inner.head() in _ASSIGNS:
+                self.syntax("only an atom can be deleted: (not (predicate …))", inner)
+            return AtomEffect(self.atom(inner, scope), positive=False)
+        if head == "when":
+            self.expect_count(node, 2, "(when condition effect)")
+            self.use(":conditional-effects", node)
+            return ConditionalEffect(
+                self.condition(items[1], scope), self.effect(items[2], scope)
+            )
+        if head == "forall":
+            self.expect_count(node, 2, "(forall (?x - type …) effect)")
+            self.use(":conditional-effects", node)
+            variables, inner_scope = self.variables(items[1], scope)
+            return ForallEffect(variables, self.effect(items[2], inner_scope))
+        if head in _ASSIGNS:
+            self.expect_count(node, 2, f"({head} (function argument …) expression)")
+            target = items[1]
+            if isinstance(target, _Sym):
+                if target.text not in self.functions and self.checked:
+                    self.syntax(
+                        f"expected a function term (f …) as target of '{head}', "
+                        f"found '{target.text}'",
+                        target,
+                    )
+                self.warn(f"0-ary function '{target.text}' written without parentheses", target)
+                target = _bare_call(target)
+            fluent = self.fluent(target, scope)
+            operator: AssignOperator = head  # type: ignore[assignment]
+            return NumericEffect(operator, fluent, self.expression(items[2], scope))
+        if head in _CONNECTIVES or head in _COMPARISONS:
+            self.syntax(f"'{head}' is a condition, not an effect", node,
+                        "conditions go in :precondition or inside (when condition effect)")
+        return AtomEffect(self.atom(node, scope))
+
+
+def _bare_call(sym: _Sym) -> _List:
+    """``f`` -> ``(f)``: a 0-ary function written without parentheses."""
+    node = _List(sym.pos)
+    node.items.append(sym)
+    return node
+
+
+def _sections(
+    builder: _Builder,
+    root: _List,
+    known: Sequence[str],
+    unsupported: dict[str, str],
+    repeatable: str | None,
+) -> tuple[dict[str, _List], list[_List]]:
+    """Split ``(define (kind name) section …)`` into single sections and repeated ones."""
+    single: dict[str, _List] = {}
+    repeated: list[_List] = []
+    for item in root.items[2:]:
+        section = builder.list_node(item, "a section such as (:requirements …)")
+        head = section.head()
+        if head is None:
+            builder.syntax("expected a section keyword such as :requirements", section)
+        if head in unsupported:
+            builder.context = None
+            builder.unsupported(f"{unsupported[head]} are not supported", section,
+                                "hriplan reads PDDL 2.1 level 2 (numeric, non-temporal)")
+        if head not in known:
+            hint = _close_matches(head, known) or "known sections: " + " ".join(known)
+            builder.syntax(f"unknown section '{head}'", section, hint)
+        if head == repeatable:
+            repeated.append(section)
+            continue
+        if head in single:
+            line, column = builder.src.line_col(single[head].pos)
+            builder.semantic(
+                f"duplicate section '({head}'",
+                section,
+                f"the first one is at line {line}, column {column}; merge them",
+            )
+        single[head] = section
+    return single, repeated
+
+
+def _root(src: _Source, forms: list[_Node], kind: str) -> tuple[_List, str]:
+    """The one ``(define (kind name) …)`` form and its name."""
+    if not forms:
+        raise src.error(PddlSyntaxError, f"empty file: expected (define ({kind} name) …)", 0)
+    root = forms[0]
+    if len(forms) > 1:
+        raise src.error(
+            PddlSyntaxError,
+            "unexpected text after the end of the definition",
+            forms[1].pos,
+            hint="the (define …) form closed early: check its parentheses",
+        )
+    if not isinstance(root, _List) or root.head() != "define":
+        raise src.error(PddlSyntaxError, f"expected (define ({kind} name) …)", root.pos)
+    if len(root.items) < 2 or not isinstance(root.items[1], _List):
+        raise src.error(PddlSyntaxError, f"expected ({kind} name) after 'define'", root.pos)
+    header = root.items[1]
+    if header.head() != kind:
+        other = "problem" if kind == "domain" else "domain"
+        hint = f"this is a {other} file" if header.head() == other else None
+        raise src.error(PddlSyntaxError, f"expected ({kind} name)", header.pos, hint=hint)
+    if len(header.items) != 2 or not isinstance(header.items[1], _Sym):
+        raise src.error(PddlSyntaxError, f"expected exactly one name in ({kind} name)",
+                        header.pos)
+    return root, header.items[1].text
+
+
+# ----------------------------------------------------------------------- domain
+
+
+class _DomainBuilder(_Builder):
+    def build(self, root: _List, name: str) -> Domain:
+        single, action_nodes = _sections(
+            self, root, _DOMAIN_SECTIONS, _UNSUPPORTED_SECTIONS, ":action"
+        )
+        requirements = None
+        if ":requirements" in single:
+            self.context = "(:requirements)"
+            requirements = self.requirements(single[":requirements"])
+        types = self.types(single.get(":types"))
+        constants = self.constants(single.get(":constants"))
+        predicates = self.predicate_defs(single.get(":predicates"))
+        functions = self.function_defs(single.get(":functions"))
+        actions: list[Action] = []
+        action_names: dict[str, int] = {}
+        for node in action_nodes:
+            action = self.action(node)
+            if action.name in action_names:
+                line, column = self.src.line_col(action_names[action.name])
+                self.semantic(f"duplicate action '{action.name}'", node.items[1],
+                              f"the first one is at line {line}, column {column}")
+            action_names[action.name] = node.pos
+            actions.append(action)
+        self.context = None
+        self.check_requirements(requirements, root)
+        return Domain(
+            name=name,
+            requirements=requirements or (),
+            types=types,
+            constants=constants,
+            predicates=predicates,
+            functions=functions,
+            actions=tuple(actions),
+            source=self.src.file,
+        )
+
+    def types(self, node: _List | None) -> tuple[TypeDef, ...]:
+        if node is None:
+            return ()
+        self.context = "(:types)"
+        self.use(":typing", node)
+        declared: dict[str, TypeDef] = {}
+        declared_at: dict[str, _Sym] = {}
+        parents_used: list[tuple[_Node, str]] = []
+        items = self.split_glued_dashes(node.items[1:])
+        pending: list[_Sym] = []
+        index = 0
+        while index < len(items):
+            item = items[index]
+            if isinstance(item, _Sym) and item.text == "-":
+                if not pending or index + 1 >= len(items):
+                    self.syntax("expected 'type … - parent'", item)
+                parent_node = items[index + 1]
+                if isinstance(parent_node, _List):
+                    if parent_node.head() != "either" or len(parent_node.items) < 2:
+                        self.syntax("expected a type name or (either type …)", parent_node)
+                    parent_syms = parent_node.items[1:]
+                else:
+                    parent_syms = [parent_node]
+                parents = tuple(
+                    dict.fromkeys(self.name(p, "a type name") for p in parent_syms)
+                )
+                parents_used.extend((p, self.name(p, "a type name")) for p in parent_syms)
+                for sym in pending:
+                    self.declare_type(declared, declared_at, sym, parents)
+                pending = []
+                index += 2
+                continue
+            self.name(item, "a type name")
+            assert isinstance(item, _Sym)
+            pending.append(item)
+            index += 1
+        for sym in pending:
+            self.declare_type(declared, declared_at, sym, (OBJECT_TYPE,))
+        for parent_sym, parent in parents_used:
+            if parent != OBJECT_TYPE and parent not in declared:
+                self.warn(f"type '{parent}' is used as a parent but not declared; "
+                          "declaring it as a subtype of object", parent_sym)
+                declared[parent] = TypeDef(parent, (OBJECT_TYPE,))
+        self.hierarchy = TypeHierarchy(declared.values())
+        cycle = self.hierarchy.find_cycle()
+        if cycle is not None:
+            self.semantic("cyclic type hierarchy: " + " - ".join(cycle), declared_at.get(
+                cycle[0], node))
+        return tuple(declared.values())
+
+    def declare_type(
+        self,
+        declared: dict[str, TypeDef],
+        declared_at: dict[str, _Sym],
+        sym: _Sym,
+        parents: tuple[str, ...],
+    ) -> None:
+        if sym.text in (OBJECT_TYPE, NUMBER_TYPE):
+            if sym.text == NUMBER_TYPE or parents != (OBJECT_TYPE,):
+                self.semantic(f"built-in type '{sym.text}' cannot be redeclared", sym)
+            return
+        if sym.text in declared_at:
+            line, column = self.src.line_col(declared_at[sym.text].pos)
+            self.semantic(f"type '{sym.text}' is declared twice", sym,
+                          f"the first declaration is at line {line}, column {column}")
+        declared_at[sym.text] = sym
+        declared[sym.text] = TypeDef(sym.text, parents)
+
+    def constants(self, node: _List | None) -> tuple[TypedName, ...]:
+        if node is None:
+            return ()
+        self.context = "(:constants)"
+        assert self.objects is not None
+        result: list[TypedName] = []
+        for sym, types in self.typed_list(node.items[1:], "a constant name", variables=False):
+            if sym.text in self.objects:
+                self.semantic(f"constant '{sym.text}' is declared twice", sym)
+            self.objects[sym.text] = types
+            result.append(TypedName(sym.text, types))
+        return tuple(result)
+
+    def predicate_defs(self, node: _List | None) -> tuple[PredicateDef, ...]:
+        if node is None:
+            return ()
+        self.context = "(:predicates)"
+        for item in node.items[1:]:
+            declaration = self.list_node(item, "a predicate declaration (name ?x - type …)")
+            if not declaration.items:
+                self.syntax("empty predicate declaration", declaration)
+            name = self.name(declaration.items[0], "a predicate name")
+            if name in self.predicates:
+                self.semantic(f"predicate '{name}' is declared twice", declaration)
+            parameters, _ = self.variables(_params_of(declaration), {})
+            self.predicates[name] = PredicateDef(name, parameters)
+        return tuple(self.predicates.values())
+
+    def function_defs(self, node: _List | None) -> tuple[FunctionDef, ...]:
+        if node is None:
+            return ()
+        self.context = "(:functions)"
+        self.use(":numeric-fluents", node)
+        items = node.items[1:]
+        index = 0
+        while index < len(items):
+            declaration = self.list_node(items[index], "a function declaration (name ?x - type …)")
+            if not declaration.items:
+                self.syntax("empty function declaration", declaration)
+            name = self.name(declaration.items[0], "a function name")
+            if name in self.functions:
+                self.semantic(f"function '{name}' is declared twice", declaration)
+            if name in self.predicates:
+                self.semantic(f"'{name}' is already declared as a predicate", declaration)
+            parameters, _ = self.variables(_params_of(declaration), {})
+            index += 1
+            result_type = NUMBER_TYPE
+            if index < len(items) and isinstance(items[index], _Sym) and (
+                items[index].text == "-"  # type: ignore[union-attr]
+            ):
+                if index + 1 >= len(items):
+                    self.syntax("expected a type after '-'", items[index])
+                type_node = items[index + 1]
+                result_type = self.symbol(type_node, "the result type 'number'")
+                if result_type != NUMBER_TYPE:
+                    self.unsupported(
+                        f"function '{name}' has result type '{result_type}'",
+                        type_node,
+                        "only numeric functions (- number) are supported",
+                    )
+                index += 2
+            self.functions[name] = FunctionDef(name, parameters, result_type)
+        return tuple(self.functions.values())
+
+    def action(self, node: _List) -> Action:
+        if len(node.items) < 2 or not isinstance(node.items[1], _Sym):
+            self.context = "(:action)"
+            self.syntax("expected an action name after ':action'", node)
+        name = self.name(node.items[1], "an action name")
+        self.context = f"(:action {name})"
+        fields: dict[str, _Node] = {}
+        items = node.items[2:]
+        index = 0
+        while index < len(items):
+            key_node = items[index]
+            key = self.symbol(key_node, "a key such as :parameters")
+            if key not in _ACTION_KEYS:
+                hint = _close_matches(key, _ACTION_KEYS) or "keys: " + " ".join(_ACTION_KEYS)
+                self.syntax(f"unknown action key '{key}'", key_node, hint)
+            if key in fields:
+                self.semantic(f"'{key}' is given twice", key_node)
+            if index + 1 >= len(items):
+                self.syntax(f"'{key}' needs a value", key_node)
+            fields[key] = items[index + 1]
+            index += 2
+        parameters: tuple[TypedName, ...] = ()
+        scope: dict[str, tuple[str, ...]] = {}
+        if ":parameters" in fields:
+            parameters, scope = self.variables(fields[":parameters"], {})
+        precondition = (
+            self.condition(fields[":precondition"], scope) if ":precondition" in fields else TRUE
+        )
+        effect = self.effect(fields[":effect"], scope) if ":effect" in fields else AndEffect(())
+        return Action(name, parameters, precondition, effect, location=self.src.location(node.pos))
+
+
+def _params_of(declaration: _List) -> _List:
+    """The ``?x - t …`` part of ``(name ?x - t …)`` as a list node."""
+    params = _List(declaration.pos)
+    params.items.extend(declaration.items[1:])
+    return params
+
+
+# ---------------------------------------------------------------------- problem
+
+
+class _ProblemBuilder(_Builder):
+    def __init__(self, src: _Source, domain: Domain | None) -> None:
+        super().__init__(src)
+        self.domain = domain
+        if domain is None:
+            self.checked = False
+            self.objects = None
+        else:
+            self.hierarchy = TypeHierarchy(domain.types)
+            self.predicates = {p.name: p for p in domain.predicates}
+            self.functions = {f.name: f for f in domain.functions}
+            self.objects = {c.name: c.types for c in domain.constants}
+
+    def build(self, root: _List, name: str) -> Problem:
+        single, _ = _sections(self, root, _PROBLEM_SECTIONS, _PROBLEM_UNSUPPORTED, None)
+        domain_name = self.domain_name(single.get(":domain"), root)
+        requirements: tuple[str, ...] = ()
+        if ":requirements" in single:
+            self.context = "(:requirements)"
+            requirements = self.requirements(single[":requirements"])
+        objects = self.object_defs(single.get(":objects"))
+        init_atoms, init_numeric = self.init(single.get(":init"))
+        if ":goal" not in single:
+            self.context = None
+            self.syntax("the problem has no (:goal …)", root)
+        self.context = "(:goal)"
+        goal_node = single[":goal"]
+        self.expect_count(goal_node, 1, "(:goal condition)")
+        goal = self.condition(goal_node.items[1], {})
+        metric = self.metric(single.get(":metric"))
+        self.context = None
+        return Problem(
+            name=name,
+            domain_name=domain_name,
+            requirements=requirements,
+            objects=objects,
+            init_atoms=init_atoms,
+            init_numeric=init_numeric,
+            goal=goal,
+            metric=metric,
+            source=self.src.file,
+        )
+
+    def domain_name(self, node: _List | None, root: _List) -> str:
+        if node is None:
+            self.syntax("the problem has no (:domain name)", root)
+        self.context = "(:domain)"
+        self.expect_count(node, 1, "(:domain name)")
+        name = self.name(node.items[1], "the domain's name")
+        if self.domain is not None and name != self.domain.name:
+            self.warn(f"problem is for domain '{name}' but domain '{self.domain.name}' was "
+                      "given", node.items[1])
+        return name
+
+    def object_defs(self, node: _List | None) -> tuple[TypedName, ...]:
+        if node is None:
+            return ()
+        self.context = "(:objects)"
+        result: list[TypedName] = []
+        seen: set[str] = set()
+        for sym, types in self.typed_list(node.items[1:], "an object name", variables=False):
+            if sym.text in seen:
+                self.semantic(f"object '{sym.text}' is declared twice", sym)
+            seen.add(sym.text)
+            if self.objects is not None:
+                if sym.text in self.objects:
+                    if self.objects[sym.text] == types:
+                        self.warn(f"object '{sym.text}' repeats a domain constant; ignored",
+                                  sym)
+                        continue
+                    self.semantic(f"object '{sym.text}' is a domain constant of type "
+                                  f"{_type_text(self.objects[sym.text])}", sym)
+                self.objects[sym.text] = types
+            result.append(TypedName(sym.text, types))
+        return tuple(result)
+
+    def init(self, node: _List | None) -> tuple[tuple[Atom, ...], tuple[NumericInit, ...]]:
+        if node is None:
+            return (), ()
+        self.context = "(:init)"
+        atoms: dict[Atom, None] = {}
+        values: dict[FluentRef, tuple[NumericInit, _List]] = {}
+        for item in node.items[1:]:
+            fact = self.list_node(item, "a fact")
+            head = fact.head()
+            if head == "=":
+                self.expect_count(fact, 2, "(= (function argument …) number)")
+                target = self.list_node(fact.items[1], "a function term")
+                fluent = self.fluent(target, {})
+                value_node = fact.items[2]
+                value = self.init_value(value_node)
+                previous = values.get(fluent)
+                if previous is not None:
+                    if previous[0].value != value:
+                        line, column = self.src.line_col(previous[1].pos)
+                        self.semantic(f"{_fluent_text(fluent)} is given two values", fact,
+                                      f"the first one is at line {line}, column {column}")
+                    self.warn(f"{_fluent_text(fluent)} is initialised twice", fact)
+                    continue
+                values[fluent] = (NumericInit(fluent, value), fact)
+            elif head == "not":
+                self.warn("negative literal in :init ignored (the initial state is closed)",
+                          fact)
+            elif head in _CONNECTIVES or head in _COMPARISONS:
+                self.syntax(f"'{head}' cannot appear in :init: it lists true facts", fact)
+            elif head == "at" and len(fact.items) == 3 and _is_number(
+                getattr(fact.items[1], "text", "")
+            ) and "at" not in self.predicates:
+                self.unsupported("timed initial literals are not supported", fact)
+            else:
+                atom = self.atom(fact, {})
+                if atom in atoms:
+                    self.warn(f"fact {_atom_text(atom)} is listed twice", fact)
+                    continue
+                atoms[atom] = None
+        return tuple(atoms), tuple(entry[0] for entry in values.values())
+
+    def init_value(self, node: _Node) -> float:
+        if isinstance(node, _Sym) and _is_number(node.text):
+            return float(node.text)
+        if isinstance(node, _List) and node.head() == "-" and len(node.items) == 2:
+            inner = node.items[1]
+            if isinstance(inner, _Sym) and _is_number(inner.text):
+                return -float(inner.text)
+        self.syntax("an initial value must be a number", node)
+
+    def metric(self, node: _List | None) -> Metric | None:
+        if node is None:
+            return None
+        self.context = "(:metric)"
+        self.expect_count(node, 2, "(:metric minimize expression)")
+        direction = self.symbol(node.items[1], "minimize or maximize")
+        if direction not in ("minimize", "maximize"):
+            self.syntax(f"expected minimize or maximize, found '{direction}'", node.items[1],
+                        _close_matches(direction, ("minimize", "maximize")))
+        self.in_metric = True
+        try:
+            expression = self.expression(node.items[2], {})
+        finally:
+            self.in_metric = False
+        if _mentions_total_time(expression):
+            self.warn("total-time in the metric of a non-temporal problem (it counts steps)",
+                      node.items[2])
+        chosen: MetricDirection = direction  # type: ignore[assignment]
+        return Metric(chosen, expression)
+
+
+def _mentions_total_time(expression: Expression) -> bool:
+    if isinstance(expression, FluentRef):
+        return expression.function == TOTAL_TIME
+    if isinstance(expression, BinaryOp):
+        return _mentions_total_time(expression.left) or _mentions_total_time(expression.right)
+    if isinstance(expression, Negate):
+        return _mentions_total_time(expression.operand)
+    return False
+
+
+def _fluent_text(fluent: FluentRef) -> str:
+    return "(" + " ".join((fluent.function, *fluent.args)) + ")"
+
+
+def _atom_text(atom: Atom) -> str:
+    return "(" + " ".join((atom.predicate, *atom.args)) + ")"
+
+
+# ------------------------------------------------------------------- public API
+
+
+def parse_domain(text: str, file: str | None = None) -> Domain:
+    """Parse a domain's text; ``file`` names it in errors and warnings."""
+    src = _Source(text, file)
+    root, name = _root(src, _read(src), "domain")
+    return _DomainBuilder(src).build(root, name)
+
+
+def parse_problem(text: str, domain: Domain | None = None, file: str | None = None) -> Problem:
+    """Parse a problem's text, checked against ``domain`` when one is given."""
+    src = _Source(text, file)
+    root, name = _root(src, _read(src), "problem")
+    return _ProblemBuilder(src, domain).build(root, name)
+
+
+def _read_file(path: str | Path) -> str:
+    try:
+        return Path(path).read_text(encoding="utf-8", errors="replace")
+    except OSError as error:
+        raise PddlError(f"cannot read the file: {error.strerror or error}", file=str(path),
+                        hint="check the path") from error
+
+
+def load_domain(path: str | Path) -> Domain:
+    """Read and parse a domain file."""
+    return parse_domain(_read_file(path), file=str(path))
+
+
+def load_problem(path: str | Path, domain: Domain | None = None) -> Problem:
+    """Read and parse a problem file, checked against ``domain`` when one is given."""
+    return parse_problem(_read_file(path), domain=domain, file=str(path))
