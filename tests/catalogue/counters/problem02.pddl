@@ -1,0 +1,11 @@
+; Five counters from zero: strictly increasing and the last at least 8, best (0 1 2 3 8): 14 steps.
+(define (problem counters-chain-5)
+  (:domain counters)
+  (:objects c0 c1 c2 c3 c4 - counter)
+  (:init (= (value c0) 0) (= (value c1) 0) (= (value c2) 0) (= (value c3) 0) (= (value c4) 0)
+         (= (max-value) 10))
+  (:goal (and (< (value c0) (value c1))
+              (< (value c1) (value c2))
+              (< (value c2) (value c3))
+              (< (value c3) (value c4))
+              (>= (value c4) 8))))

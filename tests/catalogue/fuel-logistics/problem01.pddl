@@ -1,0 +1,13 @@
+; One package, enough fuel: load, drive, drive, unload.
+(define (problem fuel-direct)
+  (:domain fuel-logistics)
+  (:objects depot a b - location t1 - truck p1 - package)
+  (:init (at t1 depot) (at p1 depot)
+         (road depot a) (road a depot) (road a b) (road b a)
+         (= (distance depot a) 3) (= (distance a depot) 3)
+         (= (distance a b) 4) (= (distance b a) 4)
+         (fuel-station depot)
+         (= (fuel t1) 10) (= (fuel-capacity t1) 10)
+         (= (carried t1) 0) (= (capacity t1) 5)
+         (= (weight p1) 2))
+  (:goal (at p1 b)))

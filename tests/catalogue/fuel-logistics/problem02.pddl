@@ -1,0 +1,13 @@
+; Two packages that do not fit together, a tank that needs refuelling at the middle station.
+(define (problem fuel-refuel-swap)
+  (:domain fuel-logistics)
+  (:objects depot a b - location t1 - truck p1 p2 - package)
+  (:init (at t1 depot) (at p1 depot) (at p2 b)
+         (road depot a) (road a depot) (road a b) (road b a)
+         (= (distance depot a) 5) (= (distance a depot) 5)
+         (= (distance a b) 3) (= (distance b a) 3)
+         (fuel-station a)
+         (= (fuel t1) 8) (= (fuel-capacity t1) 8)
+         (= (carried t1) 0) (= (capacity t1) 5)
+         (= (weight p1) 2) (= (weight p2) 4))
+  (:goal (and (at p1 b) (at p2 depot))))

@@ -1,0 +1,12 @@
+; Numerically unreachable: the only road to b is 12 long and a full tank holds 10.
+(define (problem fuel-too-far)
+  (:domain fuel-logistics)
+  (:objects depot b - location t1 - truck p1 - package)
+  (:init (at t1 depot) (at p1 depot)
+         (road depot b) (road b depot)
+         (= (distance depot b) 12) (= (distance b depot) 12)
+         (fuel-station depot)
+         (= (fuel t1) 6) (= (fuel-capacity t1) 10)
+         (= (carried t1) 0) (= (capacity t1) 5)
+         (= (weight p1) 2))
+  (:goal (at p1 b)))

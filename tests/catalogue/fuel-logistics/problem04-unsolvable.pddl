@@ -1,0 +1,12 @@
+; Numerically unreachable: the package weighs more than the truck can ever carry.
+(define (problem fuel-too-heavy)
+  (:domain fuel-logistics)
+  (:objects depot b - location t1 - truck p1 - package)
+  (:init (at t1 depot) (at p1 depot)
+         (road depot b) (road b depot)
+         (= (distance depot b) 2) (= (distance b depot) 2)
+         (fuel-station depot)
+         (= (fuel t1) 10) (= (fuel-capacity t1) 10)
+         (= (carried t1) 0) (= (capacity t1) 5)
+         (= (weight p1) 6))
+  (:goal (at p1 b)))

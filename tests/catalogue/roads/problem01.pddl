@@ -1,0 +1,10 @@
+; a -> d directly costs 10; a -> b -> c -> d costs 3.
+(define (problem roads-detour)
+  (:domain roads)
+  (:objects a b c d - city)
+  (:init (at a)
+         (road a d) (road a b) (road b c) (road c d)
+         (= (road-cost a d) 10) (= (road-cost a b) 1) (= (road-cost b c) 1) (= (road-cost c d) 1)
+         (= (total-cost) 0))
+  (:goal (at d))
+  (:metric minimize (total-cost)))

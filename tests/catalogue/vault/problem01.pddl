@@ -1,0 +1,5 @@
+(define (problem vault-two-keys)
+  (:domain vault)
+  (:objects d1 d2 - door k1 k2 - key)
+  (:init (have k1) (have k2) (fits k1 d1) (fits k1 d2) (fits k2 d2))
+  (:goal (and (open d1) (open d2))))
