@@ -69,11 +69,10 @@ from hriplan.pddl.typing_index import TypeHierarchy
 
 __all__ = ["load_domain", "load_problem", "parse_domain", "parse_problem"]
 
-# One token: a parenthesis, a comment (skipped), or a run of anything else.
-# Whitespace between tokens is skipped by finditer itself.
-_TOKEN_RE = re.compile(r"[()]|;[^\n]*|[^\s();]+")
+# One token: a parenthesis, a newline (counted for line numbers), a comment
+# (skipped) or a run of anything else. Other whitespace is skipped by findall.
+_TOKEN_RE = re.compile(r"[()]|\n|;[^\n]*|[^\s();]+")
 _NUMBER_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-_NEWLINE_RE = re.compile(r"\n")
 
 TOTAL_TIME = "total-time"
 TOTAL_COST = "total-cost"
@@ -146,7 +145,7 @@ _REQUIREMENT_FEATURES: dict[str, tuple[str, ...]] = {
 
 
 class _Sym:
-    """A symbol (already lower-cased) and its offset in the text."""
+    """A symbol (already lower-cased) and the index of its token (see ``_Source``)."""
 
     __slots__ = ("pos", "text")
 
@@ -159,7 +158,7 @@ class _Sym:
 
 
 class _List:
-    """A parenthesised list; ``pos`` is the offset of its ``(``."""
+    """A parenthesised list; ``pos`` is the token index of its ``(``."""
 
     __slots__ = ("items", "pos")
 
@@ -181,21 +180,32 @@ _Node = _Sym | _List
 
 
 class _Source:
-    """The text being read: turns offsets into line:col and builds errors and warnings."""
+    """The text being read; turns token indices into line:col, builds errors and warnings.
 
-    __slots__ = ("_newlines", "file", "text")
+    Positions are token indices, not character offsets: the reader only needs
+    ``re.findall`` (fast), and the rare line:col look-up re-scans one line.
+    """
+
+    __slots__ = ("_lines", "file", "newline_tokens", "text", "tokens")
 
     def __init__(self, text: str, file: str | None) -> None:
-        self.text = text
+        self.text = text.lower()
         self.file = file
-        self._newlines: list[int] | None = None
+        self.tokens: list[str] = _TOKEN_RE.findall(self.text)
+        self.newline_tokens: list[int] = []
+        self._lines: list[str] | None = None
 
     def line_col(self, pos: int) -> tuple[int, int]:
-        if self._newlines is None:
-            self._newlines = [m.start() for m in _NEWLINE_RE.finditer(self.text)]
-        line_index = bisect.bisect_left(self._newlines, pos)
-        line_start = self._newlines[line_index - 1] + 1 if line_index else 0
-        return line_index + 1, pos - line_start + 1
+        line_index = bisect.bisect_right(self.newline_tokens, pos - 1)
+        first_token = self.newline_tokens[line_index - 1] + 1 if line_index else 0
+        if self._lines is None:
+            self._lines = self.text.split("\n")
+        line_text = self._lines[line_index] if line_index < len(self._lines) else ""
+        wanted = pos - first_token
+        for number, match in enumerate(_TOKEN_RE.finditer(line_text)):
+            if number == wanted:
+                return line_index + 1, match.start() + 1
+        return line_index + 1, len(line_text) + 1
 
     def location(self, pos: int) -> SourceLocation:
         line, column = self.line_col(pos)
@@ -221,33 +231,33 @@ class _Source:
 
 
 def _read(src: _Source) -> list[_Node]:
-    """Tokenize and build the tree of top-level forms; checks parenthesis balance."""
+    """Build the tree of top-level forms from the tokens; checks parenthesis balance."""
     top: list[_Node] = []
     stack: list[_List] = []
     items = top
-    for match in _TOKEN_RE.finditer(src.text):
-        token = match.group()
-        first = token[0]
-        if first == "(":
-            node = _List(match.start())
+    newlines = src.newline_tokens
+    for index, token in enumerate(src.tokens):
+        if token == "(":
+            node = _List(index)
             items.append(node)
             stack.append(node)
             items = node.items
-        elif first == ")":
+        elif token == ")":
             if not stack:
                 raise src.error(
                     PddlSyntaxError,
                     "unexpected ')': no '(' is open here",
-                    match.start(),
+                    index,
                     hint="delete this ')' or add the '(' it was meant to close",
                 )
             stack.pop()
             items = stack[-1].items if stack else top
-        elif first != ";":
-            text = token.lower()
-            if not items and len(stack) > 2 and text in _TOP_SECTIONS:
-                _misplaced_section(src, stack, text, match.start())
-            items.append(_Sym(text, match.start()))
+        elif token == "\n":
+            newlines.append(index)
+        elif token[0] != ";":
+            if not items and len(stack) > 2 and token in _TOP_SECTIONS:
+                _misplaced_section(src, stack, token, index)
+            items.append(_Sym(token, index))
     if stack:
         innermost = stack[-1]
         line, column = src.line_col(innermost.pos)
@@ -425,7 +435,7 @@ class _Builder:
             ):
                 self.warn(f"'{item.text}' read as '- {item.text[1:]}'", item)
                 result.append(_Sym("-", item.pos))
-                result.append(_Sym(item.text[1:], item.pos + 1))
+                result.append(_Sym(item.text[1:], item.pos))
             else:
                 result.append(item)
         return result
@@ -497,7 +507,7 @@ class _Builder:
                 "function values cannot be arguments in PDDL 2.1",
             )
         text = node.text
-        if is_variable(text):
+        if text[0] == "?":
             if text not in scope:
                 hint = _close_matches(text, scope)
                 if hint is None:

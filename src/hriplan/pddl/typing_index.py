@@ -14,13 +14,14 @@ from hriplan.pddl.model import OBJECT_TYPE, Domain, Problem, TypeDef, TypedName
 class TypeHierarchy:
     """Supertype closure of declared types; ``object`` is the root of every type."""
 
-    __slots__ = ("_ancestors", "_parents")
+    __slots__ = ("_ancestors", "_compatible", "_parents")
 
     def __init__(self, types: Iterable[TypeDef]) -> None:
         self._parents: dict[str, tuple[str, ...]] = {OBJECT_TYPE: ()}
         for type_def in types:
             self._parents[type_def.name] = type_def.parents
         self._ancestors: dict[str, frozenset[str]] = {}
+        self._compatible: dict[tuple[tuple[str, ...], tuple[str, ...]], bool] = {}
 
     def __contains__(self, name: object) -> bool:
         return name in self._parents
@@ -69,12 +70,19 @@ class TypeHierarchy:
         """True when every ``name`` is an ``of`` (reflexive)."""
         return of in self.ancestors(name)
 
-    def compatible(self, object_types: Sequence[str], allowed: Sequence[str]) -> bool:
+    def compatible(self, object_types: tuple[str, ...], allowed: tuple[str, ...]) -> bool:
         """True when an object of ``object_types`` may fill a slot typed ``allowed``.
 
         With ``either`` on either side this is lenient: one object type below one
         allowed type suffices.
         """
+        key = (object_types, allowed)
+        cached = self._compatible.get(key)
+        if cached is None:
+            cached = self._compatible[key] = self._compute_compatible(object_types, allowed)
+        return cached
+
+    def _compute_compatible(self, object_types: Sequence[str], allowed: Sequence[str]) -> bool:
         return any(
             allowed_type in self.ancestors(object_type)
             for object_type in object_types
