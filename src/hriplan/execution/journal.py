@@ -1,0 +1,169 @@
+"""The session journal: one JSON object per line, flushed and fsynced per record.
+
+A session killed at any instant loses nothing it had already written: each
+record is complete on disk before the next command goes to the robot. A torn
+last line (the kill hit mid-write) is dropped by ``read_journal``.
+
+Record types (field ``type``):
+
+``session``   first record: task, lang, seed, planner, robot, config, started_at
+``plan``      every (re)plan: cause, status, planning_s, length, at
+``action``    every dispatched plan step: index, step, commands (robot commands, JSON), at
+``percepts``  one batch of percepts handed to the monitor: action_index, items, at
+``answer``    an answer as judged: component, act, value, raw, plausible, correct, attempt
+``end``       last record: outcome, reason, actions, replans, scores, answers
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import time
+from collections.abc import Iterator, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from types import TracebackType
+from typing import IO, Any
+
+from hriplan.errors import JournalError
+
+JOURNAL_VERSION = 1
+
+
+class Journal:
+    """Append-only JSONL writer. ``durable`` fsyncs every record (the default)."""
+
+    def __init__(self, path: str | os.PathLike[str], *, durable: bool = True) -> None:
+        self.path = Path(path)
+        self.durable = durable
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file: IO[str] | None = self.path.open("a", encoding="utf-8")
+        self.records_written = 0
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        """Append one record; it is on disk when this returns (if ``durable``)."""
+        if self._file is None:
+            raise JournalError(f"journal {self.path} is closed")
+        self._file.write(json.dumps(record, ensure_ascii=False, separators=(",", ":")) + "\n")
+        self._file.flush()
+        if self.durable:
+            os.fsync(self._file.fileno())
+        self.records_written += 1
+
+    def close(self) -> None:
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+
+    def __enter__(self) -> Journal:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()
+
+
+class MemoryJournal:
+    """A journal kept in memory (tests, campaigns); same interface as ``Journal``."""
+
+    def __init__(self) -> None:
+        self.records: list[dict[str, Any]] = []
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        self.records.append(dict(record))
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+class NullJournal:
+    """Discards every record (fast simulation campaigns)."""
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        """Ignore the record."""
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+JournalSink = Journal | MemoryJournal | NullJournal
+
+
+@dataclass(slots=True)
+class JournalContents:
+    """A journal read back: its records, and whether the session ended in it."""
+
+    path: Path | None
+    records: list[dict[str, Any]] = field(default_factory=list)
+    torn_tail: bool = False
+
+    @property
+    def header(self) -> dict[str, Any]:
+        if not self.records or self.records[0].get("type") != "session":
+            raise JournalError(
+                "journal does not start with a session record",
+                file=str(self.path) if self.path else None,
+                hint="is this an hriplan session journal?",
+            )
+        return self.records[0]
+
+    @property
+    def ended(self) -> bool:
+        return bool(self.records) and self.records[-1].get("type") == "end"
+
+    def of_type(self, kind: str) -> list[dict[str, Any]]:
+        return [record for record in self.records if record.get("type") == kind]
+
+    @property
+    def answers(self) -> list[dict[str, Any]]:
+        return self.of_type("answer")
+
+
+def iter_lines(path: Path) -> Iterator[tuple[int, str]]:
+    with path.open("r", encoding="utf-8", errors="replace") as handle:
+        yield from enumerate(handle, start=1)
+
+
+def read_journal(path: str | os.PathLike[str]) -> JournalContents:
+    """Read a journal; a torn final line is dropped, a bad line elsewhere is an error."""
+    journal_path = Path(path)
+    if not journal_path.is_file():
+        raise JournalError(
+            f"no journal at {journal_path}", hint="pass the .jsonl file a session wrote"
+        )
+    contents = JournalContents(path=journal_path)
+    lines = list(iter_lines(journal_path))
+    for position, (number, line) in enumerate(lines):
+        text = line.strip()
+        if not text:
+            continue
+        try:
+            record = json.loads(text)
+        except json.JSONDecodeError as error:
+            is_last = position == len(lines) - 1
+            if is_last and not line.endswith("\n"):
+                contents.torn_tail = True
+                break
+            raise JournalError(
+                f"line is not JSON: {error.msg}",
+                file=str(journal_path),
+                line=number,
+                column=error.colno,
+                hint="the journal was edited or corrupted",
+            ) from error
+        if not isinstance(record, dict) or "type" not in record:
+            raise JournalError(
+                "record is not an object with a 'type'", file=str(journal_path), line=number
+            )
+        contents.records.append(record)
+    contents.header  # noqa: B018 - validates the first record
+    return contents
+
+
+def now_stamp() -> float:
+    """Wall-clock timestamp used in journal records (seconds since the epoch)."""
+    return time.time()

@@ -1,0 +1,344 @@
+"""A simulated robot and patient in virtual time, with the paper's error model.
+
+The paper (§4.1) simulated its sessions with: a 10 % chance per run that the
+robot loses track of the patient; for the Barthel index and the MMSE a 30 %
+chance that an answer is not given or not received; for Get Up & Go the
+patient not detected near the chair (10 %), not detected seated (20 %), and
+walking more than the required distance (10 %); for rehabilitation 20 % of
+poses performed wrongly. ``ErrorModel.for_task`` returns exactly those as
+defaults; every probability can be changed.
+
+The patient is seeded: the same seed and the same commands give the same
+percepts. Answers to closed items are drawn from the item's options with a
+per-patient bias (an "ability" drawn once per session), so scores vary the way
+real patients' do; answers to open items come from an ``AnswerSpace`` per act
+(correct, plausible but wrong, implausible).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import random
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from hriplan.robots.base import (
+    AnswerGiven,
+    BatteryLow,
+    CallSupervisor,
+    ClearScreen,
+    Command,
+    DoctorRequested,
+    Done,
+    Expect,
+    Failed,
+    Listen,
+    NoAnswer,
+    Percept,
+    PersonDetected,
+    PersonLost,
+    PoseObserved,
+    ResponseChangeRequested,
+    RobotFault,
+    RunBehavior,
+    Say,
+    SessionInfo,
+    ShowOptions,
+    StageDetected,
+    StopPressed,
+    UnknownPercept,
+)
+
+#: Behaviour names the simulator knows; any other gets ``Failed``.
+KNOWN_BEHAVIORS = frozenset(
+    {
+        "configure",
+        "call_patient",
+        "call_doctor",
+        "wait_charge",
+        "ignore",
+        "show_video",
+        "adopt_pose",
+        "point_wrong_arm",
+        "mirror_pose",
+        "praise",
+        "farewell",
+        "pause",
+    }
+)
+
+#: Events the random injection (``ErrorModel.event_hazard``) picks from, with weights.
+INJECTABLE_EVENTS: tuple[tuple[str, float], ...] = (
+    ("person_lost", 3.0),
+    ("battery_low", 1.0),
+    ("stop", 1.0),
+    ("doctor_requested", 1.0),
+    ("response_change", 1.0),
+    ("unknown", 1.0),
+    ("robot_fault", 0.5),
+    ("person_detected", 0.5),
+)
+
+
+@dataclass(frozen=True, slots=True)
+class ErrorModel:
+    """Probabilities of everything that can go wrong; all configurable.
+
+    ``person_lost`` is per session (the paper's 10 %: the patient leaves once,
+    at a random command); ``no_answer``, ``wrong_answer`` and ``implausible``
+    are per ``Listen`` for an answer; ``stage_miss`` per Get Up & Go stage;
+    ``overshoot`` the chance the walked distance exceeds the line;
+    ``wrong_pose`` per pose attempt; ``event_hazard`` the per-command chance of
+    a random extra event (soak tests); ``patient_returns`` the chance the
+    patient comes back when called; ``confirm_no`` the chance the patient does
+    not confirm an answer.
+    """
+
+    person_lost: float = 0.10
+    no_answer: float = 0.0
+    wrong_answer: float = 0.0
+    implausible: float = 0.0
+    stage_miss: Mapping[str, float] = field(default_factory=dict)
+    overshoot: float = 0.0
+    wrong_pose: float = 0.0
+    confirm_no: float = 0.0
+    patient_returns: float = 1.0
+    event_hazard: float = 0.0
+
+    @staticmethod
+    def for_task(task: str) -> ErrorModel:
+        """The paper's §4.1 settings for ``task`` (others: only the 10 % person loss)."""
+        name = task.lower()
+        if name in {"barthel", "gds15", "katz"}:
+            return ErrorModel(no_answer=0.30)
+        if name in {"mmse", "minimental"}:
+            # The paper gives only the 30 % no-answer rate; wrong answers are ours,
+            # so open items exercise the correctness / hint path.
+            return ErrorModel(no_answer=0.30, wrong_answer=0.15, implausible=0.05)
+        if name in {"getupgo", "get_up_and_go", "tug"}:
+            return ErrorModel(stage_miss={"near_chair": 0.10, "seated": 0.20}, overshoot=0.10)
+        if name in {"rehab", "rehabilitation"}:
+            return ErrorModel(wrong_pose=0.20)
+        return ErrorModel()
+
+    def replace(self, **changes: Any) -> ErrorModel:
+        """A copy with some probabilities changed (unknown names: ``TypeError``)."""
+        return dataclasses.replace(self, **changes)
+
+    def to_dict(self) -> dict[str, Any]:
+        data = dataclasses.asdict(self)
+        data["stage_miss"] = dict(self.stage_miss)
+        return data
+
+    @staticmethod
+    def from_dict(data: Mapping[str, Any]) -> ErrorModel:
+        values = dict(data)
+        values["stage_miss"] = dict(values.get("stage_miss", {}))
+        return ErrorModel(**values)
+
+
+@dataclass(frozen=True, slots=True)
+class AnswerSpace:
+    """What a patient may answer to an open act: right answers, plausible wrong
+    ones, and implausible ones (noise, off-topic)."""
+
+    correct: tuple[str, ...] = ()
+    plausible: tuple[str, ...] = ()
+    implausible: tuple[str, ...] = ("I don't know", "banana")
+
+
+#: Distance (m) the Get Up & Go patient must walk.
+REQUIRED_DISTANCE_M = 3.0
+
+
+class SimulatedRobot:
+    """A robot and a patient in virtual time (implements ``VirtualRobot``)."""
+
+    name = "sim"
+
+    def __init__(
+        self,
+        seed: int = 0,
+        errors: ErrorModel | None = None,
+        *,
+        answers: Mapping[str, AnswerSpace] | None = None,
+        horizon: int = 60,
+    ) -> None:
+        self.seed = seed
+        self.errors = errors or ErrorModel()
+        self.answers = dict(answers or {})
+        self.horizon = max(1, horizon)
+        self._rng = random.Random(seed)
+        self._clock = 0.0
+        self._commands = 0
+        self._present = True
+        self._lose_at: int | None = None
+        self._ability = 0.5
+        self._tug_pace = 1.0
+        self._go_time: float | None = None
+        self.session: SessionInfo | None = None
+
+    # ------------------------------------------------------------ protocol
+
+    def connect(self, session: SessionInfo) -> None:
+        """Start a new patient: draws ability, pace and when (if ever) they leave."""
+        self.session = session
+        rng = self._rng
+        self._clock = 0.0
+        self._commands = 0
+        self._present = True
+        self._ability = rng.random()
+        self._tug_pace = rng.uniform(0.7, 1.8)
+        self._go_time = None
+        self._lose_at = (
+            rng.randint(1, self.horizon) if rng.random() < self.errors.person_lost else None
+        )
+
+    def now(self) -> float:
+        return self._clock
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+    def perform(self, command: Command) -> Sequence[Percept]:
+        """Carry ``command`` out in virtual time; events first, terminal percept last."""
+        self._commands += 1
+        events: list[Percept] = []
+        if self._lose_at is not None and self._commands >= self._lose_at and self._present:
+            self._lose_at = None
+            self._present = False
+            events.append(PersonLost())
+        if self.errors.event_hazard > 0 and self._rng.random() < self.errors.event_hazard:
+            events.append(self._random_event())
+        return [*events, self._terminal(command)]
+
+    # ------------------------------------------------------------ internals
+
+    def _advance(self, seconds: float) -> None:
+        self._clock += max(0.0, seconds)
+
+    def _random_event(self) -> Percept:
+        names = [name for name, _ in INJECTABLE_EVENTS]
+        weights = [weight for _, weight in INJECTABLE_EVENTS]
+        kind = self._rng.choices(names, weights)[0]
+        if kind == "person_lost":
+            self._present = False
+            return PersonLost()
+        if kind == "person_detected":
+            self._present = True
+            return PersonDetected()
+        if kind == "battery_low":
+            return BatteryLow(level=round(self._rng.uniform(0.02, 0.15), 3))
+        if kind == "stop":
+            return StopPressed()
+        if kind == "doctor_requested":
+            return DoctorRequested()
+        if kind == "response_change":
+            return ResponseChangeRequested()
+        if kind == "robot_fault":
+            return RobotFault(message="simulated transient fault", recoverable=True)
+        return UnknownPercept(type_name="sim_noise", payload="injected")
+
+    def _terminal(self, command: Command) -> Percept:
+        if isinstance(command, Say):
+            self._advance(0.5 + 0.35 * len(command.text.split()))
+            return Done(command_id=command.id)
+        if isinstance(command, ShowOptions | ClearScreen):
+            self._advance(0.1)
+            return Done(command_id=command.id)
+        if isinstance(command, CallSupervisor):
+            self._advance(1.0)
+            return Done(command_id=command.id)
+        if isinstance(command, RunBehavior):
+            return self._behavior(command)
+        if isinstance(command, Listen):
+            return self._listen(command)
+        return Failed(command_id=command.id, reason=f"sim: unsupported command {command.kind}")
+
+    def _behavior(self, command: RunBehavior) -> Percept:
+        if command.name not in KNOWN_BEHAVIORS:
+            self._advance(0.1)
+            return Failed(command_id=command.id, reason=f"unknown behaviour {command.name!r}")
+        if command.name == "call_patient":
+            self._advance(self._rng.uniform(5.0, 25.0))
+            if self._present or self._rng.random() < self.errors.patient_returns:
+                self._present = True
+                return Done(command_id=command.id)
+            return Failed(command_id=command.id, reason="patient did not come back")
+        self._advance(2.0 if command.name != "ignore" else 0.0)
+        return Done(command_id=command.id)
+
+    def _listen(self, command: Listen) -> Percept:
+        rng = self._rng
+        errors = self.errors
+        if not self._present:
+            self._advance(command.timeout_s)
+            return NoAnswer(command_id=command.id, reason="nobody there")
+        if command.expect is Expect.STAGE:
+            return self._stage(command)
+        if command.expect is Expect.POSE:
+            return self._pose(command)
+        if rng.random() < errors.no_answer:
+            self._advance(command.timeout_s)
+            return NoAnswer(command_id=command.id)
+        self._advance(rng.uniform(0.8, 4.0))
+        if command.expect is Expect.CONFIRMATION:
+            value = "no" if rng.random() < errors.confirm_no else "yes"
+            return AnswerGiven(value=value, raw=value, command_id=command.id)
+        value = self._choose_answer(command)
+        return AnswerGiven(value=value, raw=value, command_id=command.id)
+
+    def _choose_answer(self, command: Listen) -> str:
+        rng = self._rng
+        space = self.answers.get(command.act_id)
+        if space is not None:
+            draw = rng.random()
+            if draw < self.errors.implausible and space.implausible:
+                return rng.choice(space.implausible)
+            if draw < self.errors.implausible + self.errors.wrong_answer and space.plausible:
+                return rng.choice(space.plausible)
+            if space.correct:
+                return rng.choice(space.correct)
+            if space.plausible:
+                return rng.choice(space.plausible)
+        if command.options:
+            # Option index ~ Binomial(n-1, ability): a consistent patient, varied scores.
+            count = len(command.options)
+            index = sum(rng.random() < self._ability for _ in range(count - 1))
+            return command.options[index].value
+        if command.answer_type == "yesno":
+            return "yes" if rng.random() < self._ability else "no"
+        if command.answer_type in {"number", "year"}:
+            return str(rng.randint(1, 2030))
+        return "I am not sure"
+
+    def _stage(self, command: Listen) -> Percept:
+        rng = self._rng
+        stage = command.target
+        if rng.random() < self.errors.stage_miss.get(stage, 0.0):
+            self._advance(command.timeout_s)
+            return NoAnswer(command_id=command.id, reason=f"{stage} not detected")
+        if self._go_time is None and stage not in {"near_chair", "seated"}:
+            self._go_time = self._clock
+        self._advance(rng.uniform(1.0, 3.0) * self._tug_pace)
+        elapsed = 0.0 if self._go_time is None else self._clock - self._go_time
+        distance: float | None = None
+        if stage in {"walked", "walked_3m", "reached_line"}:
+            distance = REQUIRED_DISTANCE_M
+            if rng.random() < self.errors.overshoot:
+                distance = round(REQUIRED_DISTANCE_M + rng.uniform(0.5, 2.0), 2)
+        return StageDetected(
+            stage=stage, elapsed_s=round(elapsed, 3), distance_m=distance, command_id=command.id
+        )
+
+    def _pose(self, command: Listen) -> Percept:
+        rng = self._rng
+        self._advance(rng.uniform(2.0, 5.0))
+        if rng.random() < self.errors.wrong_pose:
+            arms = rng.choice((("left",), ("right",), ("left", "right")))
+            return PoseObserved(
+                pose=command.target, correct=False, wrong_arms=arms, command_id=command.id
+            )
+        hold = round(rng.uniform(3.0, 6.0), 2)
+        return PoseObserved(pose=command.target, correct=True, hold_s=hold, command_id=command.id)
