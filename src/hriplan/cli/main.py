@@ -16,6 +16,7 @@ from hriplan.errors import HriplanError
 
 COMMAND_MODULES: tuple[str, ...] = (
     "hriplan.cli.planning",
+    "hriplan.cli.web",
 )
 
 app = typer.Typer(

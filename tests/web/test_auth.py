@@ -1,0 +1,46 @@
+"""Passwords, signed cookies and CSRF tokens."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("argon2")
+pytest.importorskip("itsdangerous")
+
+from hriplan.web import auth
+
+
+def test_password_hash_verifies_only_the_right_password() -> None:
+    hashed = auth.hash_password("correct horse")
+    assert hashed.startswith("$argon2")
+    assert auth.verify_password(hashed, "correct horse")
+    assert not auth.verify_password(hashed, "wrong horse")
+    assert not auth.verify_password("not-a-hash", "correct horse")
+
+
+def test_short_password_is_refused() -> None:
+    assert auth.password_problem("short") is not None
+    assert auth.password_problem("long enough") is None
+
+
+def test_cookie_round_trip_and_tampering() -> None:
+    signer = auth.CookieSigner("k" * 40)
+    session = auth.new_browser_session(7)
+    cookie = signer.dump(session)
+    assert signer.load(cookie) == session
+    assert signer.load(cookie[:-2] + ("A" if cookie[-1] != "A" else "B") + cookie[-1]) is None
+    assert auth.CookieSigner("x" * 40).load(cookie) is None
+    assert signer.load(None) is None
+
+
+def test_csrf_comparison() -> None:
+    assert auth.csrf_matches("abc", "abc")
+    assert not auth.csrf_matches("abc", "abd")
+    assert not auth.csrf_matches("abc", None)
+    assert not auth.csrf_matches("abc", "")
+
+
+def test_pairing_codes_are_six_digits() -> None:
+    codes = {auth.new_pairing_code() for _ in range(50)}
+    assert all(len(code) == 6 and code.isdigit() for code in codes)
+    assert len(codes) > 40
