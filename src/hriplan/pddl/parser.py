@@ -400,7 +400,8 @@ class _Builder:
         for feature, pos in self.used_features.items():
             if feature in enabled:
                 continue
-            if feature == ":action-costs" and ":numeric-fluents" in enabled:
+            # :action-costs brings functions (e.g. static road costs) with it.
+            if {feature, *enabled} >= {":action-costs", ":numeric-fluents"}:
                 continue
             self.src.warn(f"requirement {feature} is used but not declared", pos, self.context)
 
