@@ -1,0 +1,521 @@
+"""Peer planners through unified-planning (ENHSP, Kairos) and UP's independent plan validator.
+
+Our lifted model is converted straight into unified-planning objects (UP's own PDDL reader
+takes 0.1–10 s a file). The conversion is faithful to PDDL 2.1 semantics, with these limits,
+reported as ``UnsupportedFeatureError``: ``(either …)`` types on action parameters and
+quantified variables, and a type with several parents. ``scale-up``/``scale-down`` become
+assignments ``f := f * v`` / ``f := f / v``; ``(total-time)`` in a metric is dropped.
+"""
+
+from __future__ import annotations
+
+import importlib
+import shutil
+import time
+from collections import OrderedDict
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass
+from fractions import Fraction
+from functools import lru_cache
+from typing import Any
+
+from hriplan.errors import UnsupportedFeatureError
+from hriplan.pddl.model import (
+    OBJECT_TYPE,
+    And,
+    AndEffect,
+    Atom,
+    AtomEffect,
+    BinaryOp,
+    Comparison,
+    Condition,
+    ConditionalEffect,
+    Domain,
+    Effect,
+    Equals,
+    Exists,
+    Expression,
+    FluentRef,
+    Forall,
+    ForallEffect,
+    Imply,
+    Negate,
+    Not,
+    Number,
+    NumericEffect,
+    Or,
+    Problem,
+    TypedName,
+)
+from hriplan.planner.api import Plan, PlanResult, PlanStats, PlanStatus, PlanStep
+
+__all__ = [
+    "UnifiedPlanningPlanner",
+    "UnifiedPlanningUnavailable",
+    "to_unified_planning",
+    "validate_with_unified_planning",
+]
+
+# Engines that run as a separate program and what they need on the machine.
+_ENGINE_PROGRAMS = {"enhsp": "java"}
+# Engines that UP does not list by itself: the module whose ``register(env)`` adds them.
+_ENGINE_REGISTRARS = {"kairos": "up_kairos"}
+
+
+class UnifiedPlanningUnavailable(Exception):
+    """unified-planning or the requested engine is not installed (an internal signal)."""
+
+
+@lru_cache(maxsize=1)
+def _environment() -> Any:
+    """UP's global environment, made quiet and tolerant of PDDL's separate namespaces.
+
+    PDDL lets an action and a function share a name (``load``); UP refuses that unless
+    ``error_used_name`` is off (its PDDL writer mangles clashing names itself). It must be the
+    global one: parts of UP's simulator build expressions in the global environment.
+    """
+    try:
+        from unified_planning.environment import get_environment
+    except ImportError as missing:  # pragma: no cover - depends on the installation
+        raise UnifiedPlanningUnavailable(
+            "unified-planning is not installed: pip install 'hriplan[planners]'"
+        ) from missing
+    env = get_environment()
+    env.error_used_name = False
+    env.credits_stream = None
+    return env
+
+
+def _register(engine_name: str, env: Any) -> None:
+    """Make an engine that UP does not list by itself known to ``env`` (once)."""
+    module_name = _ENGINE_REGISTRARS.get(engine_name)
+    if module_name is None or engine_name in env.factory.engines:
+        return
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as missing:
+        raise UnifiedPlanningUnavailable(
+            f"{engine_name} is not installed: pip install {module_name.replace('_', '-')}"
+        ) from missing
+    module.register(env)
+
+
+@dataclass(frozen=True)
+class ConvertedTask:
+    """A UP problem built from our model, and the UP objects by our names."""
+
+    problem: Any
+    actions: Mapping[str, Any]
+    objects: Mapping[str, Any]
+
+
+def _fraction(value: float) -> Fraction | int:
+    return int(value) if float(value).is_integer() else Fraction(str(value))
+
+
+class _Converter:
+    """Builds one UP problem from one domain + problem pair."""
+
+    def __init__(self, domain: Domain, problem: Problem) -> None:
+        self.env = _environment()
+        from unified_planning import model as up_model
+
+        self.up = up_model
+        self.em = self.env.expression_manager
+        self.tm = self.env.type_manager
+        self.domain = domain
+        self.task = problem
+        self.types: dict[str, Any] = {}
+        self.fluents: dict[str, Any] = {}
+        self.objects: dict[str, Any] = {}
+        self.object_needed = self._object_type_needed()
+
+    # ------------------------------------------------------------------ types
+    def _type(self, types: tuple[str, ...], where: str) -> Any:
+        if len(types) != 1:
+            raise UnsupportedFeatureError(
+                f"(either {' '.join(types)}) is not supported by the unified-planning back end",
+                context=where,
+                hint="use the built-in planner, or introduce a common supertype",
+            )
+        return self._named_type(types[0])
+
+    def _named_type(self, name: str) -> Any:
+        known = self.types.get(name)
+        if known is not None:
+            return known
+        parent = None
+        if name != OBJECT_TYPE:
+            parents = next((t.parents for t in self.domain.types if t.name == name), (OBJECT_TYPE,))
+            if len(parents) != 1:
+                raise UnsupportedFeatureError(
+                    f"type {name} has several parents, which unified-planning cannot express",
+                    context=f"type {name}",
+                )
+            if parents[0] != OBJECT_TYPE or self.object_needed:
+                parent = self._named_type(parents[0])
+        made = self.tm.UserType(name, parent)
+        self.types[name] = made
+        return made
+
+    def _object_type_needed(self) -> bool:
+        """True when something is typed plain ``object`` (then it roots all types)."""
+
+        def typed_object(names: Sequence[TypedName]) -> bool:
+            return any(n.types == (OBJECT_TYPE,) or len(n.types) > 1 for n in names)
+
+        domain = self.domain
+        if typed_object(domain.constants) or typed_object(self.task.objects):
+            return True
+        if any(typed_object(p.parameters) for p in domain.predicates):
+            return True
+        if any(typed_object(f.parameters) for f in domain.functions):
+            return True
+        return any(typed_object(a.parameters) for a in domain.actions)
+
+    # --------------------------------------------------------------- building
+    def build(self) -> ConvertedTask:
+        up = self.up
+        problem = up.Problem(self.task.name, self.env)
+        for type_def in self.domain.types:
+            problem._add_user_type(self._named_type(type_def.name))
+        for predicate in self.domain.predicates:
+            fluent = up.Fluent(
+                predicate.name, self.tm.BoolType(), self._signature(predicate.parameters,
+                                                                     predicate.name), self.env
+            )
+            self.fluents[predicate.name] = fluent
+            problem.add_fluent(fluent, default_initial_value=False)
+        for function in self.domain.functions:
+            if function.name == "total-time":
+                continue
+            fluent = up.Fluent(
+                function.name, self.tm.RealType(), self._signature(function.parameters,
+                                                                    function.name), self.env
+            )
+            self.fluents[function.name] = fluent
+            problem.add_fluent(fluent)
+        for declared in (*self.domain.constants, *self.task.objects):
+            if declared.name in self.objects:
+                continue
+            obj = up.Object(declared.name, self._type(declared.types, f"object {declared.name}"),
+                            self.env)
+            self.objects[declared.name] = obj
+            problem.add_object(obj)
+        actions: dict[str, Any] = {}
+        for action in self.domain.actions:
+            converted = self._action(action)
+            actions[action.name] = converted
+            problem.add_action(converted)
+        for atom in self.task.init_atoms:
+            problem.set_initial_value(self._atom(atom, {}), True)
+        for init in self.task.init_numeric:
+            if init.fluent.function in self.fluents:
+                problem.set_initial_value(
+                    self._fluent(init.fluent, {}), self.em.Real(Fraction(str(init.value)))
+                )
+        problem.add_goal(self._condition(self.task.goal, {}))
+        metric = self.task.metric
+        if metric is not None and "total-time" not in _functions_in(metric.expression):
+            expression = self._expression(metric.expression, {})
+            if metric.direction == "minimize":
+                problem.add_quality_metric(up.metrics.MinimizeExpressionOnFinalState(expression))
+            else:
+                problem.add_quality_metric(up.metrics.MaximizeExpressionOnFinalState(expression))
+        return ConvertedTask(problem, actions, dict(self.objects))
+
+    def _signature(self, parameters: Sequence[TypedName], owner: str) -> OrderedDict[str, Any]:
+        signature: OrderedDict[str, Any] = OrderedDict()
+        for index, parameter in enumerate(parameters):
+            # Widening (either a b) to object is sound for a declaration: arguments are
+            # type-checked where the fluent is used.
+            types = parameter.types if len(parameter.types) == 1 else (OBJECT_TYPE,)
+            signature[f"p{index}_{parameter.name.lstrip('?')}"] = self._named_type(types[0])
+        return signature
+
+    def _action(self, action: Any) -> Any:
+        parameters = OrderedDict(
+            (p.name.lstrip("?"), self._type(p.types, f"action {action.name}, parameter {p.name}"))
+            for p in action.parameters
+        )
+        converted = self.up.InstantaneousAction(action.name, parameters, self.env)
+        scope = {p.name: converted.parameter(p.name.lstrip("?")) for p in action.parameters}
+        converted.add_precondition(self._condition(action.precondition, scope))
+        for forall, condition, effect in _flatten(action.effect, (), ()):
+            variables = {}
+            inner = dict(scope)
+            for var in forall:
+                up_var = self.up.Variable(
+                    var.name.lstrip("?"), self._type(var.types, f"action {action.name}"), self.env
+                )
+                variables[var.name] = up_var
+                inner[var.name] = up_var
+            guard = self.em.And(*(self._condition(c, inner) for c in condition))
+            self._add_effect(converted, effect, guard, inner, tuple(variables.values()))
+        return converted
+
+    def _add_effect(
+        self, action: Any, effect: AtomEffect | NumericEffect, guard: Any, scope: Any,
+        forall: tuple[Any, ...],
+    ) -> Any:
+        if isinstance(effect, AtomEffect):
+            target = self._atom(effect.atom, scope)
+            return action.add_effect(target, effect.positive, guard, forall)
+        target = self._fluent(effect.fluent, scope)
+        value = self._expression(effect.value, scope)
+        if effect.op == "increase":
+            return action.add_increase_effect(target, value, guard, forall)
+        if effect.op == "decrease":
+            return action.add_decrease_effect(target, value, guard, forall)
+        if effect.op == "scale-up":
+            value = self.em.Times(target, value)
+        elif effect.op == "scale-down":
+            value = self.em.Div(target, value)
+        return action.add_effect(target, value, guard, forall)
+
+    # ---------------------------------------------------------- expressions
+    def _term(self, term: str, scope: Mapping[str, Any]) -> Any:
+        if term in scope:
+            bound = scope[term]
+            if isinstance(bound, self.up.Variable):
+                return self.em.VariableExp(bound)
+            return self.em.ParameterExp(bound)
+        return self.em.ObjectExp(self.objects[term])
+
+    def _atom(self, atom: Atom, scope: Mapping[str, Any]) -> Any:
+        fluent = self.fluents[atom.predicate]
+        return self.em.FluentExp(fluent, [self._term(t, scope) for t in atom.args])
+
+    def _fluent(self, ref: FluentRef, scope: Mapping[str, Any]) -> Any:
+        fluent = self.fluents[ref.function]
+        return self.em.FluentExp(fluent, [self._term(t, scope) for t in ref.args])
+
+    def _expression(self, expression: Expression, scope: Mapping[str, Any]) -> Any:
+        em = self.em
+        if isinstance(expression, Number):
+            return em.Real(Fraction(str(expression.value)))
+        if isinstance(expression, FluentRef):
+            return self._fluent(expression, scope)
+        if isinstance(expression, Negate):
+            return em.Minus(em.Int(0), self._expression(expression.operand, scope))
+        left = self._expression(expression.left, scope)
+        right = self._expression(expression.right, scope)
+        operator = {"+": em.Plus, "-": em.Minus, "*": em.Times, "/": em.Div}[expression.op]
+        return operator(left, right)
+
+    def _condition(self, condition: Condition, scope: Mapping[str, Any]) -> Any:
+        em = self.em
+        if isinstance(condition, Atom):
+            return self._atom(condition, scope)
+        if isinstance(condition, Equals):
+            return em.Equals(self._term(condition.left, scope), self._term(condition.right, scope))
+        if isinstance(condition, Not):
+            return em.Not(self._condition(condition.operand, scope))
+        if isinstance(condition, And):
+            return em.And(*(self._condition(part, scope) for part in condition.parts))
+        if isinstance(condition, Or):
+            return em.Or(*(self._condition(part, scope) for part in condition.parts))
+        if isinstance(condition, Imply):
+            return em.Implies(
+                self._condition(condition.antecedent, scope),
+                self._condition(condition.consequent, scope),
+            )
+        if isinstance(condition, Exists | Forall):
+            inner = dict(scope)
+            variables = []
+            for var in condition.variables:
+                up_var = self.up.Variable(
+                    var.name.lstrip("?"), self._type(var.types, f"quantifier over {var.name}"),
+                    self.env,
+                )
+                inner[var.name] = up_var
+                variables.append(up_var)
+            body = self._condition(condition.body, inner)
+            if isinstance(condition, Exists):
+                return em.Exists(body, *variables)
+            return em.Forall(body, *variables)
+        if isinstance(condition, Comparison):
+            left = self._expression(condition.left, scope)
+            right = self._expression(condition.right, scope)
+            compare = {"<": em.LT, "<=": em.LE, "=": em.Equals, ">=": em.GE, ">": em.GT}
+            return compare[condition.op](left, right)
+        raise UnsupportedFeatureError(f"condition {condition!r} is not supported")
+
+
+def _functions_in(expression: Expression) -> set[str]:
+    if isinstance(expression, FluentRef):
+        return {expression.function}
+    if isinstance(expression, BinaryOp):
+        return _functions_in(expression.left) | _functions_in(expression.right)
+    if isinstance(expression, Negate):
+        return _functions_in(expression.operand)
+    return set()
+
+
+def _flatten(
+    effect: Effect, forall: tuple[TypedName, ...], condition: tuple[Condition, ...]
+) -> Iterator[tuple[tuple[TypedName, ...], tuple[Condition, ...], AtomEffect | NumericEffect]]:
+    """Every atomic effect with the forall variables and the when-conditions above it."""
+    if isinstance(effect, AtomEffect | NumericEffect):
+        yield forall, condition, effect
+    elif isinstance(effect, AndEffect):
+        for part in effect.parts:
+            yield from _flatten(part, forall, condition)
+    elif isinstance(effect, ConditionalEffect):
+        yield from _flatten(effect.effect, forall, (*condition, effect.condition))
+    elif isinstance(effect, ForallEffect):
+        yield from _flatten(effect.effect, (*forall, *effect.variables), condition)
+
+
+def to_unified_planning(domain: Domain, problem: Problem) -> ConvertedTask:
+    """The UP problem equivalent to ``domain`` + ``problem`` (raises UnsupportedFeatureError)."""
+    return _Converter(domain, problem).build()
+
+
+# ------------------------------------------------------------------- planning
+
+_STATUS_NAMES = {
+    "SOLVED_SATISFICING": PlanStatus.SOLVED,
+    "SOLVED_OPTIMALLY": PlanStatus.SOLVED,
+    "UNSOLVABLE_PROVEN": PlanStatus.UNSOLVABLE,
+    "TIMEOUT": PlanStatus.TIMEOUT,
+    "UNSUPPORTED_PROBLEM": PlanStatus.UNSUPPORTED,
+}
+
+
+def _plan_steps(up_plan: Any) -> Plan:
+    steps = []
+    for instance in up_plan.actions:
+        args = tuple(str(p.object().name) for p in instance.actual_parameters)
+        steps.append(PlanStep(instance.action.name.lower(), args))
+    return tuple(steps)
+
+
+class UnifiedPlanningPlanner:
+    """A unified-planning one-shot engine (``"enhsp"``, ``"kairos"``…) as a ``Planner``.
+
+    ``params`` are passed to the engine (``OneshotPlanner(name=…, params=…)``).
+    """
+
+    def __init__(self, engine_name: str, params: Mapping[str, Any] | None = None) -> None:
+        self.engine_name = engine_name
+        self.name = engine_name
+        self.params = dict(params or {})
+
+    def _unavailable(self) -> str | None:
+        program = _ENGINE_PROGRAMS.get(self.engine_name)
+        if program is not None and shutil.which(program) is None:
+            return f"{self.engine_name} needs {program} on PATH (ENHSP runs as a Java 17 jar)"
+        return None
+
+    def solve(
+        self, domain: Domain, problem: Problem, timeout: float | None = None
+    ) -> PlanResult:
+        """Convert, run the engine (killed at ``timeout`` seconds), map the plan back."""
+        missing = self._unavailable()
+        if missing is not None:
+            return PlanResult(PlanStatus.UNSUPPORTED, planner=self.name, message=missing)
+        started = time.perf_counter()
+        try:
+            converted = to_unified_planning(domain, problem)
+        except UnifiedPlanningUnavailable as error:
+            return PlanResult(PlanStatus.UNSUPPORTED, planner=self.name, message=str(error))
+        except UnsupportedFeatureError as error:
+            return PlanResult(PlanStatus.UNSUPPORTED, planner=self.name, message=str(error))
+        converted_at = time.perf_counter()
+        try:
+            engine = self._engine(converted.problem)
+        except UnifiedPlanningUnavailable as error:
+            return PlanResult(PlanStatus.UNSUPPORTED, planner=self.name, message=str(error))
+        with engine:
+            try:
+                up_result = engine.solve(converted.problem, timeout=timeout)
+            except Exception as error:  # an engine crash is a planning outcome, not ours
+                return PlanResult(
+                    PlanStatus.ERROR, planner=self.name,
+                    message=f"{self.engine_name} failed: {type(error).__name__}: {error}",
+                    stats=PlanStats(times={"convert": converted_at - started,
+                                           "search": time.perf_counter() - converted_at}),
+                )
+        finished = time.perf_counter()
+        stats = PlanStats(
+            times={"convert": converted_at - started, "search": finished - converted_at}
+        )
+        status_name = up_result.status.name
+        status = _STATUS_NAMES.get(status_name, PlanStatus.ERROR)
+        plan = _plan_steps(up_result.plan) if up_result.plan is not None else None
+        if status is PlanStatus.SOLVED and plan is None:
+            status = PlanStatus.ERROR
+        message = "" if status is not PlanStatus.ERROR else self._explain(status_name, up_result)
+        return PlanResult(status, plan if status is PlanStatus.SOLVED else None, stats,
+                          planner=self.name, message=message)
+
+    def _engine(self, up_problem: Any) -> Any:
+        env = _environment()
+        try:
+            from unified_planning.exceptions import UPException
+        except ImportError as missing:  # pragma: no cover
+            raise UnifiedPlanningUnavailable(str(missing)) from missing
+        _register(self.engine_name, env)
+        try:
+            engine = env.factory.OneshotPlanner(
+                name=self.engine_name, params=self.params or None
+            )
+        except UPException as error:
+            raise UnifiedPlanningUnavailable(
+                f"unified-planning engine {self.engine_name!r} is not available ({error}); "
+                f"install it, e.g. pip install up-{self.engine_name}"
+            ) from error
+        if not engine.supports(up_problem.kind) and up_problem.quality_metrics:
+            # A satisficing run does not need the metric; some engines reject its kind.
+            up_problem.clear_quality_metrics()
+        if not engine.supports(up_problem.kind):
+            engine.skip_checks = True
+        return engine
+
+    def _explain(self, status_name: str, up_result: Any) -> str:
+        notes = [f"{self.engine_name}: {status_name.lower().replace('_', ' ')}"]
+        if status_name == "UNSOLVABLE_INCOMPLETELY":
+            notes.append("no plan found, unsolvability not proven")
+        for log in getattr(up_result, "log_messages", None) or ():
+            text = str(getattr(log, "message", log)).strip()
+            if text:
+                notes.append(text.splitlines()[-1][:300])
+        return "; ".join(notes)
+
+
+# ----------------------------------------------------------------- validation
+
+
+def validate_with_unified_planning(domain: Domain, problem: Problem, plan: Plan) -> bool:
+    """True when unified-planning's sequential validator accepts ``plan`` (independent check).
+
+    A step naming an unknown action or object, or with the wrong number of arguments, makes
+    the plan invalid. Raises ``UnsupportedFeatureError`` for models UP cannot express.
+    """
+    converted = to_unified_planning(domain, problem)
+    from unified_planning.engines.plan_validator import SequentialPlanValidator
+    from unified_planning.plans import ActionInstance, SequentialPlan
+
+    instances = []
+    for step in plan:
+        action = converted.actions.get(step.name.lower())
+        if action is None or len(action.parameters) != len(step.args):
+            return False
+        try:
+            args = [converted.objects[arg.lower()] for arg in step.args]
+        except KeyError:
+            return False
+        if any(
+            not param.type.is_compatible(obj.type)
+            for obj, param in zip(args, action.parameters, strict=True)
+        ):
+            return False
+        instances.append(ActionInstance(action, args))
+    up_plan = SequentialPlan(instances, environment=_environment())
+    validator = SequentialPlanValidator(environment=_environment())
+    # UP's simulator refuses "undefined initial numeric" kinds wholesale; a plan that reads
+    # an undefined value still fails inside it.
+    validator.skip_checks = True
+    result = validator.validate(converted.problem, up_plan)
+    return str(result.status.name) == "VALID"
