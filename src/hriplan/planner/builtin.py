@@ -1,0 +1,92 @@
+"""The built-in planner: ground, then search; every outcome is a :class:`PlanResult`."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterable
+
+from hriplan.errors import HriplanError, UnsupportedFeatureError
+from hriplan.pddl.model import Atom, Domain, Problem
+from hriplan.planner.api import PlanResult, PlanStats, PlanStatus
+from hriplan.planner.grounding import ground
+from hriplan.planner.search import SearchOutcome, SearchResult, search
+from hriplan.planner.task import GroundTask, State
+
+
+class BuiltinPlanner:
+    """Relaxed-reachability grounding + EHC/GBFS over a numeric relaxed-plan heuristic."""
+
+    name = "builtin"
+
+    def __init__(self, *, may_become_true: Iterable[Atom] = ()) -> None:
+        self.may_become_true = tuple(may_become_true)
+
+    def solve(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
+        started = time.monotonic()
+        deadline = None if timeout is None else started + timeout
+        try:
+            task = ground(domain, problem, may_become_true=self.may_become_true, deadline=deadline)
+        except TimeoutError:
+            return self._result(PlanStatus.TIMEOUT, {"ground": time.monotonic() - started}, {}, "grounding timed out")
+        except UnsupportedFeatureError as error:
+            return self._result(PlanStatus.UNSUPPORTED, {"ground": time.monotonic() - started}, {}, str(error))
+        except HriplanError as error:
+            return self._result(PlanStatus.ERROR, {"ground": time.monotonic() - started}, {}, str(error))
+        except Exception as error:  # a bug must not take the caller down
+            return self._result(
+                PlanStatus.ERROR, {"ground": time.monotonic() - started}, {}, f"internal error: {error!r}"
+            )
+        ground_time = time.monotonic() - started
+        return solve_task(task, deadline=deadline, ground_time=ground_time)
+
+    def _result(
+        self, status: PlanStatus, times: dict[str, float], counts: dict[str, int], message: str
+    ) -> PlanResult:
+        return PlanResult(status, None, PlanStats(times, counts), self.name, message)
+
+
+def task_counts(task: GroundTask) -> dict[str, int]:
+    return {
+        "ground_actions": len(task.actions),
+        "facts": len(task.facts),
+        "numeric_vars": len(task.variables),
+    }
+
+
+def solve_task(
+    task: GroundTask,
+    state: State | None = None,
+    timeout: float | None = None,
+    *,
+    deadline: float | None = None,
+    ground_time: float = 0.0,
+) -> PlanResult:
+    """Search ``task`` from ``state`` (default: its initial state) without grounding again."""
+    started = time.monotonic()
+    if deadline is None and timeout is not None:
+        deadline = started + timeout
+    if state is not None:
+        task = task.with_initial_state(state)
+    counts = task_counts(task)
+    try:
+        outcome: SearchResult = search(task, deadline=deadline)
+    except Exception as error:  # a bug must not take the caller down
+        times = {"ground": ground_time, "search": time.monotonic() - started}
+        return PlanResult(
+            PlanStatus.ERROR, None, PlanStats(times, counts), "builtin", f"internal error: {error!r}"
+        )
+    times = {"ground": ground_time, "search": time.monotonic() - started}
+    counts.update(expanded=outcome.expanded, evaluated=outcome.evaluated)
+    stats = PlanStats(times, counts)
+    if outcome.outcome is SearchOutcome.SOLVED:
+        assert outcome.plan is not None
+        plan = tuple(task.actions[i].step for i in outcome.plan)
+        return PlanResult(PlanStatus.SOLVED, plan, stats, "builtin", f"found by {outcome.phase}")
+    if outcome.outcome is SearchOutcome.UNSOLVABLE:
+        reason = (
+            "the goal is unreachable even in the relaxation"
+            if outcome.phase == "relaxation"
+            else "the whole reachable state space was searched"
+        )
+        return PlanResult(PlanStatus.UNSOLVABLE, None, stats, "builtin", reason)
+    return PlanResult(PlanStatus.TIMEOUT, None, stats, "builtin", "search timed out")

@@ -1,0 +1,328 @@
+"""Lifted normalisation: conditions to disjunctive normal form, effects to a flat list.
+
+Negations are pushed to the literals, ``imply`` becomes ``or``, universal
+quantifiers are expanded over the (finite) typed objects, existential ones either
+become extra variables of a conjunction (preconditions: the grounder binds them
+by joins) or are expanded too (effect conditions, goals). Nothing here mutates
+the lifted model; every result is a new immutable value.
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass
+
+from hriplan.errors import UnsupportedFeatureError
+from hriplan.pddl.model import (
+    And,
+    AndEffect,
+    Atom,
+    AtomEffect,
+    BinaryOp,
+    Comparison,
+    ComparisonOperator,
+    Condition,
+    ConditionalEffect,
+    Effect,
+    Equals,
+    Exists,
+    Expression,
+    FluentRef,
+    Forall,
+    ForallEffect,
+    Imply,
+    Negate,
+    Not,
+    Number,
+    NumericEffect,
+    Or,
+    TypedName,
+    is_variable,
+)
+
+MAX_DISJUNCTS = 20_000
+"""A condition whose DNF grows beyond this is rejected rather than exploding memory."""
+
+
+@dataclass(frozen=True, slots=True)
+class AtomLiteral:
+    atom: Atom
+    positive: bool = True
+
+
+@dataclass(frozen=True, slots=True)
+class EqualityLiteral:
+    left: str
+    right: str
+    positive: bool = True
+
+
+@dataclass(frozen=True, slots=True)
+class NumericLiteral:
+    """A numeric comparison; negation has already been folded into the operator."""
+
+    comparison: Comparison
+
+
+Literal = AtomLiteral | EqualityLiteral | NumericLiteral
+
+
+@dataclass(frozen=True, slots=True)
+class Conjunct:
+    """A conjunction of literals; ``variables`` are existential variables it introduced."""
+
+    literals: tuple[Literal, ...] = ()
+    variables: tuple[TypedName, ...] = ()
+
+
+@dataclass(frozen=True, slots=True)
+class FlatEffect:
+    """One atomic effect under its ``forall`` variables and (lifted) ``when`` condition."""
+
+    variables: tuple[TypedName, ...]
+    condition: Condition
+    effect: AtomEffect | NumericEffect
+
+
+ObjectsOfTypes = Callable[[Sequence[str]], tuple[str, ...]]
+
+_NEGATED: dict[ComparisonOperator, ComparisonOperator] = {
+    "<": ">=",
+    "<=": ">",
+    ">": "<=",
+    ">=": "<",
+}
+
+
+# ---------------------------------------------------------------- substitution
+
+
+def substitute_term(term: str, mapping: Mapping[str, str]) -> str:
+    return mapping.get(term, term) if is_variable(term) else term
+
+
+def substitute_expression(expr: Expression, mapping: Mapping[str, str]) -> Expression:
+    if isinstance(expr, Number):
+        return expr
+    if isinstance(expr, FluentRef):
+        if not expr.args:
+            return expr
+        return FluentRef(expr.function, tuple(substitute_term(a, mapping) for a in expr.args))
+    if isinstance(expr, BinaryOp):
+        return BinaryOp(
+            expr.op,
+            substitute_expression(expr.left, mapping),
+            substitute_expression(expr.right, mapping),
+        )
+    return Negate(substitute_expression(expr.operand, mapping))
+
+
+def substitute_atom(atom: Atom, mapping: Mapping[str, str]) -> Atom:
+    if not atom.args:
+        return atom
+    return Atom(atom.predicate, tuple(substitute_term(a, mapping) for a in atom.args))
+
+
+def _without(mapping: Mapping[str, str], variables: Sequence[TypedName]) -> Mapping[str, str]:
+    bound = {v.name for v in variables}
+    if not bound & mapping.keys():
+        return mapping
+    return {k: v for k, v in mapping.items() if k not in bound}
+
+
+def substitute_condition(cond: Condition, mapping: Mapping[str, str]) -> Condition:
+    """``cond`` with free variables replaced by ``mapping`` (quantified ones are shadowed)."""
+    if not mapping:
+        return cond
+    if isinstance(cond, Atom):
+        return substitute_atom(cond, mapping)
+    if isinstance(cond, Equals):
+        return Equals(substitute_term(cond.left, mapping), substitute_term(cond.right, mapping))
+    if isinstance(cond, Not):
+        return Not(substitute_condition(cond.operand, mapping))
+    if isinstance(cond, And):
+        return And(tuple(substitute_condition(p, mapping) for p in cond.parts))
+    if isinstance(cond, Or):
+        return Or(tuple(substitute_condition(p, mapping) for p in cond.parts))
+    if isinstance(cond, Imply):
+        return Imply(
+            substitute_condition(cond.antecedent, mapping),
+            substitute_condition(cond.consequent, mapping),
+        )
+    if isinstance(cond, Exists | Forall):
+        inner = _without(mapping, cond.variables)
+        body = substitute_condition(cond.body, inner)
+        return Exists(cond.variables, body) if isinstance(cond, Exists) else Forall(
+            cond.variables, body
+        )
+    return Comparison(
+        cond.op,
+        substitute_expression(cond.left, mapping),
+        substitute_expression(cond.right, mapping),
+    )
+
+
+def substitute_literal(literal: Literal, mapping: Mapping[str, str]) -> Literal:
+    if isinstance(literal, AtomLiteral):
+        return AtomLiteral(substitute_atom(literal.atom, mapping), literal.positive)
+    if isinstance(literal, EqualityLiteral):
+        return EqualityLiteral(
+            substitute_term(literal.left, mapping),
+            substitute_term(literal.right, mapping),
+            literal.positive,
+        )
+    cmp = literal.comparison
+    return NumericLiteral(
+        Comparison(
+            cmp.op,
+            substitute_expression(cmp.left, mapping),
+            substitute_expression(cmp.right, mapping),
+        )
+    )
+
+
+# ------------------------------------------------------------------------ DNF
+
+
+class _Normalizer:
+    def __init__(self, objects_of: ObjectsOfTypes, existential_variables: bool) -> None:
+        self.objects_of = objects_of
+        self.existential_variables = existential_variables
+        self.fresh = itertools.count(1)
+
+    def bindings(self, variables: Sequence[TypedName]) -> list[dict[str, str]]:
+        domains = [self.objects_of(v.types) for v in variables]
+        return [
+            {v.name: obj for v, obj in zip(variables, combo, strict=True)}
+            for combo in itertools.product(*domains)
+        ]
+
+    def dnf(self, cond: Condition, positive: bool) -> list[Conjunct]:
+        if isinstance(cond, Atom):
+            return [Conjunct((AtomLiteral(cond, positive),))]
+        if isinstance(cond, Equals):
+            return [Conjunct((EqualityLiteral(cond.left, cond.right, positive),))]
+        if isinstance(cond, Comparison):
+            return self.comparison(cond, positive)
+        if isinstance(cond, Not):
+            return self.dnf(cond.operand, not positive)
+        if isinstance(cond, Imply):
+            return self.dnf(Or((Not(cond.antecedent), cond.consequent)), positive)
+        if isinstance(cond, And | Or):
+            conjunctive = isinstance(cond, And) == positive
+            parts = [self.dnf(p, positive) for p in cond.parts]
+            return self.product(parts) if conjunctive else self.union(parts)
+        # quantifiers
+        universal = isinstance(cond, Forall) == positive
+        if not universal and self.existential_variables:
+            renaming = {v.name: f"{v.name}#{next(self.fresh)}" for v in cond.variables}
+            fresh_vars = tuple(TypedName(renaming[v.name], v.types) for v in cond.variables)
+            body = substitute_condition(cond.body, renaming)
+            return [
+                Conjunct(c.literals, fresh_vars + c.variables) for c in self.dnf(body, positive)
+            ]
+        instances = [
+            self.dnf(substitute_condition(cond.body, b), positive)
+            for b in self.bindings(cond.variables)
+        ]
+        return self.product(instances) if universal else self.union(instances)
+
+    def comparison(self, cond: Comparison, positive: bool) -> list[Conjunct]:
+        if positive:
+            return [Conjunct((NumericLiteral(cond),))]
+        if cond.op == "=":
+            return [
+                Conjunct((NumericLiteral(Comparison("<", cond.left, cond.right)),)),
+                Conjunct((NumericLiteral(Comparison(">", cond.left, cond.right)),)),
+            ]
+        return [Conjunct((NumericLiteral(Comparison(_NEGATED[cond.op], cond.left, cond.right)),))]
+
+    def union(self, parts: list[list[Conjunct]]) -> list[Conjunct]:
+        result: dict[Conjunct, None] = {}
+        for part in parts:
+            for conj in part:
+                result[conj] = None
+        self.check_size(len(result))
+        return list(result)
+
+    def product(self, parts: list[list[Conjunct]]) -> list[Conjunct]:
+        result = [Conjunct()]
+        for part in parts:
+            if len(part) == 1:
+                only = part[0]
+                result = [_join(c, only) for c in result]
+                continue
+            self.check_size(len(result) * len(part))
+            result = [_join(c, d) for c in result for d in part]
+        unique: dict[Conjunct, None] = {}
+        for conj in result:
+            if not _contradictory(conj):
+                unique[conj] = None
+        return list(unique)
+
+    @staticmethod
+    def check_size(size: int) -> None:
+        if size > MAX_DISJUNCTS:
+            raise UnsupportedFeatureError(
+                f"a condition expands to more than {MAX_DISJUNCTS} disjuncts",
+                hint="rewrite the disjunctions or quantifiers of the condition more compactly",
+            )
+
+
+def _join(a: Conjunct, b: Conjunct) -> Conjunct:
+    if not a.literals and not a.variables:
+        return b
+    if not b.literals and not b.variables:
+        return a
+    literals = dict.fromkeys(a.literals)
+    literals.update(dict.fromkeys(b.literals))
+    return Conjunct(tuple(literals), a.variables + b.variables)
+
+
+def _contradictory(conj: Conjunct) -> bool:
+    """A conjunction holding an atom and its negation (syntactically) is false."""
+    positive = {lit.atom for lit in conj.literals if isinstance(lit, AtomLiteral) and lit.positive}
+    return any(
+        isinstance(lit, AtomLiteral) and not lit.positive and lit.atom in positive
+        for lit in conj.literals
+    )
+
+
+def to_dnf(
+    cond: Condition, objects_of: ObjectsOfTypes, *, existential_variables: bool = False
+) -> list[Conjunct]:
+    """Disjunctive normal form of ``cond``; an empty list means the condition is false.
+
+    With ``existential_variables`` an ``exists`` becomes fresh variables (``?x#n``)
+    of the conjunction instead of being expanded over objects.
+    """
+    return _Normalizer(objects_of, existential_variables).dnf(cond, True)
+
+
+# --------------------------------------------------------------------- effects
+
+
+def flatten_effect(effect: Effect) -> list[FlatEffect]:
+    """Every atomic effect with its accumulated ``forall`` variables and ``when`` condition."""
+    result: list[FlatEffect] = []
+
+    def visit(eff: Effect, variables: tuple[TypedName, ...], conditions: tuple[Condition, ...]) -> None:
+        if isinstance(eff, AndEffect):
+            for part in eff.parts:
+                visit(part, variables, conditions)
+        elif isinstance(eff, ConditionalEffect):
+            visit(eff.effect, variables, (*conditions, eff.condition))
+        elif isinstance(eff, ForallEffect):
+            visit(eff.effect, variables + eff.variables, conditions)
+        else:
+            if not conditions:
+                condition: Condition = And(())
+            elif len(conditions) == 1:
+                condition = conditions[0]
+            else:
+                condition = And(conditions)
+            result.append(FlatEffect(variables, condition, eff))
+
+    visit(effect, (), ())
+    return result

@@ -1,0 +1,279 @@
+"""Search: enforced hill climbing with helpful actions, then greedy best-first search.
+
+EHC (Hoffmann & Nebel's FF, as in Metric-FF) commits to the first state found
+by breadth-first search over helpful actions whose relaxed-plan value is lower
+than the current one. Two cheap shortcuts suit control-flow domains such as
+the HRI domain, where most states have one or two applicable actions:
+
+* a *forced* step (exactly one applicable action) is taken without evaluating
+  the heuristic — every plan from that state starts with it;
+* a *lookahead* (YAHSP style) applies the relaxed plan's actions in order while
+  they are applicable and jumps there if that state is better.
+
+If EHC gets stuck, a complete greedy best-first search from the initial state
+(duplicate detection, helpful actions first on ties) decides. Every ordering is
+by integers (action indices, insertion counters), so the same task always gives
+the same plan, whatever ``PYTHONHASHSEED``.
+"""
+
+from __future__ import annotations
+
+import enum
+import heapq
+import itertools
+import time
+from collections import deque
+from dataclasses import dataclass, field
+
+from hriplan.planner.heuristic import INFINITY, Evaluation, RelaxedPlanHeuristic
+from hriplan.planner.task import GroundTask, State
+
+_TIME_CHECK_EVERY = 64
+
+
+class SearchOutcome(enum.Enum):
+    SOLVED = "solved"
+    UNSOLVABLE = "unsolvable"
+    TIMEOUT = "timeout"
+
+
+@dataclass(slots=True)
+class SearchResult:
+    outcome: SearchOutcome
+    plan: list[int] | None = None
+    """Ground action indices."""
+    expanded: int = 0
+    evaluated: int = 0
+    generated: int = 0
+    phase: str = ""
+    """Which algorithm found the plan (``ehc`` or ``gbfs``) or proved unsolvability."""
+    counts: dict[str, int] = field(default_factory=dict)
+
+
+class _Timeout(Exception):
+    pass
+
+
+class _Searcher:
+    def __init__(
+        self, task: GroundTask, deadline: float | None, heuristic: RelaxedPlanHeuristic | None
+    ) -> None:
+        self.task = task
+        self.deadline = deadline
+        self.heuristic = heuristic or RelaxedPlanHeuristic(task)
+        self.expanded = 0
+        self.generated = 0
+        self.ticks = 0
+        self.cache: dict[State, Evaluation] = {}
+
+    def tick(self) -> None:
+        self.ticks += 1
+        if self.deadline is not None and self.ticks % _TIME_CHECK_EVERY == 0:
+            if time.monotonic() > self.deadline:
+                raise _Timeout
+
+    def evaluate(self, state: State) -> Evaluation:
+        cached = self.cache.get(state)
+        if cached is None:
+            if self.deadline is not None and time.monotonic() > self.deadline:
+                raise _Timeout
+            cached = self.heuristic.evaluate(state)
+            self.cache[state] = cached
+        return cached
+
+    def successors(self, state: State) -> list[tuple[int, State]]:
+        self.expanded += 1
+        actions = self.task.actions
+        result = [(i, actions[i].apply(state)) for i in self.task.applicable(state)]
+        self.generated += len(result)
+        return result
+
+    # ------------------------------------------------------------------ EHC
+    def ehc(self) -> list[int] | None:
+        """A plan, or None when hill climbing is stuck."""
+        task = self.task
+        state = task.init
+        plan: list[int] = []
+        on_path: set[State] = {state}
+        evaluation: Evaluation | None = None
+        while not task.is_goal(state):
+            self.tick()
+            applicable = task.applicable(state)
+            if not applicable:
+                return None
+            if len(applicable) == 1:
+                self.expanded += 1
+                self.generated += 1
+                successor = task.actions[applicable[0]].apply(state)
+                if successor in on_path:
+                    return None
+                plan.append(applicable[0])
+                on_path.add(successor)
+                state = successor
+                evaluation = None
+                continue
+            if evaluation is None:
+                evaluation = self.evaluate(state)
+            if evaluation.dead_end:
+                return None
+            jump = self.lookahead(state, evaluation, on_path)
+            if jump is None:
+                jump = self.improve(state, evaluation, on_path)
+            if jump is None:
+                return None
+            steps, state, evaluation = jump
+            for step in steps:
+                plan.append(step)
+            on_path.add(state)
+        return plan
+
+    def lookahead(
+        self, state: State, evaluation: Evaluation, on_path: set[State]
+    ) -> tuple[list[int], State, Evaluation | None] | None:
+        actions = self.task.actions
+        remaining = [[a, reps] for a, reps in evaluation.relaxed_plan]
+        steps: list[int] = []
+        current = state
+        seen = {state}
+        progress = True
+        while progress and remaining:
+            progress = False
+            for item in remaining:
+                action_index, reps = item
+                action = actions[action_index]
+                while reps > 0 and action.applicable(current):
+                    successor = action.apply(current)
+                    if successor in seen or successor in on_path:
+                        reps = 0
+                        break
+                    seen.add(successor)
+                    steps.append(action_index)
+                    current = successor
+                    reps -= 1
+                    progress = True
+                item[1] = reps
+            remaining = [item for item in remaining if item[1] > 0]
+        if len(steps) < 2:
+            return None
+        if self.task.is_goal(current):
+            return steps, current, None
+        after = self.evaluate(current)
+        if after.value < evaluation.value:
+            return steps, current, after
+        return None
+
+    def improve(
+        self, state: State, evaluation: Evaluation, on_path: set[State]
+    ) -> tuple[list[int], State, Evaluation | None] | None:
+        """Breadth-first search over helpful actions for a strictly better state."""
+        task = self.task
+        target = evaluation.value
+        parents: dict[State, tuple[State | None, int]] = {state: (None, -1)}
+        queue: deque[tuple[State, Evaluation]] = deque([(state, evaluation)])
+        while queue:
+            current, current_eval = queue.popleft()
+            self.tick()
+            self.expanded += 1
+            helpful = current_eval.helpful or tuple(task.applicable(current))
+            for action_index in helpful:
+                action = task.actions[action_index]
+                if not action.applicable(current):
+                    continue
+                successor = action.apply(current)
+                self.generated += 1
+                if successor in parents or successor in on_path:
+                    continue
+                parents[successor] = (current, action_index)
+                if task.is_goal(successor):
+                    return _path(parents, successor), successor, None
+                succ_eval = self.evaluate(successor)
+                if succ_eval.dead_end:
+                    continue
+                if succ_eval.value < target:
+                    return _path(parents, successor), successor, succ_eval
+                queue.append((successor, succ_eval))
+        return None
+
+    # ----------------------------------------------------------------- GBFS
+    def gbfs(self) -> tuple[list[int] | None, bool]:
+        """(plan, exhausted): a plan, or None with ``exhausted`` when the space is empty."""
+        task = self.task
+        init = task.init
+        if task.is_goal(init):
+            return [], False
+        init_eval = self.evaluate(init)
+        if init_eval.dead_end:
+            return None, True
+        counter = itertools.count()
+        parents: dict[State, tuple[State | None, int]] = {init: (None, -1)}
+        open_list: list[tuple[float, int, int, State]] = [(init_eval.value, 0, next(counter), init)]
+        while open_list:
+            _, _, _, state = heapq.heappop(open_list)
+            self.tick()
+            helpful = set(self.evaluate(state).helpful)
+            for action_index, successor in self.successors(state):
+                if successor in parents:
+                    continue
+                parents[successor] = (state, action_index)
+                if task.is_goal(successor):
+                    return _path(parents, successor), False
+                succ_eval = self.evaluate(successor)
+                if succ_eval.value == INFINITY:
+                    continue
+                preferred = 0 if action_index in helpful else 1
+                heapq.heappush(open_list, (succ_eval.value, preferred, next(counter), successor))
+        return None, True
+
+
+def _path(parents: dict[State, tuple[State | None, int]], state: State) -> list[int]:
+    steps: list[int] = []
+    current: State | None = state
+    while current is not None:
+        parent, action_index = parents[current]
+        if parent is None:
+            break
+        steps.append(action_index)
+        current = parent
+    steps.reverse()
+    return steps
+
+
+def search(
+    task: GroundTask,
+    *,
+    deadline: float | None = None,
+    heuristic: RelaxedPlanHeuristic | None = None,
+    use_ehc: bool = True,
+) -> SearchResult:
+    """Find a plan for ``task`` from ``task.init``.
+
+    UNSOLVABLE is only returned when it is proved: the goal is unreachable in
+    the relaxation of the initial state, or GBFS exhausted the reachable space.
+    """
+    searcher = _Searcher(task, deadline, heuristic)
+
+    def result(outcome: SearchOutcome, plan: list[int] | None, phase: str) -> SearchResult:
+        return SearchResult(
+            outcome,
+            plan,
+            expanded=searcher.expanded,
+            evaluated=searcher.heuristic.evaluations,
+            generated=searcher.generated,
+            phase=phase,
+        )
+
+    try:
+        if task.is_goal(task.init):
+            return result(SearchOutcome.SOLVED, [], "init")
+        if searcher.evaluate(task.init).dead_end:
+            return result(SearchOutcome.UNSOLVABLE, None, "relaxation")
+        if use_ehc:
+            plan = searcher.ehc()
+            if plan is not None:
+                return result(SearchOutcome.SOLVED, plan, "ehc")
+        plan, exhausted = searcher.gbfs()
+        if plan is not None:
+            return result(SearchOutcome.SOLVED, plan, "gbfs")
+        return result(SearchOutcome.UNSOLVABLE, None, "gbfs")
+    except _Timeout:
+        return result(SearchOutcome.TIMEOUT, None, "")

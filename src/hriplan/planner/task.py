@@ -1,0 +1,487 @@
+"""The grounded task: integer fact ids, numeric variable slots, ground actions, states.
+
+A :class:`State` is a pair (``facts``: a Python int used as a bitset over fact
+ids, ``values``: a tuple with one float per numeric variable); it is hashable
+and cheap to copy. Numeric conditions are kept in the form ``expr op 0`` with
+``op`` one of ``>=``, ``>``, ``==``; a linear ``expr`` is stored as a
+:class:`Linear` form (the usual case), anything else as an expression tree.
+Every ground action names its lifted action and arguments (``step``) so that a
+plan maps back to :class:`hriplan.planner.api.PlanStep`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
+from typing import Literal as TypingLiteral
+from typing import NamedTuple, TypeAlias
+
+from hriplan.errors import PlanningError
+from hriplan.pddl.model import AssignOperator, Atom, FluentRef
+from hriplan.planner.api import PlanStep
+
+ConditionOperator: TypeAlias = TypingLiteral[">=", ">", "=="]
+
+
+class State(NamedTuple):
+    """A search state: a bitset of true facts and one value per numeric variable."""
+
+    facts: int
+    values: tuple[float, ...]
+
+
+class StateMismatchError(PlanningError):
+    """A state cannot be expressed in a ground task (a folded static fact differs, …)."""
+
+
+# ------------------------------------------------------------------ expressions
+
+
+@dataclass(frozen=True, slots=True)
+class Linear:
+    """``constant + Σ weight·values[var]``."""
+
+    terms: tuple[tuple[int, float], ...]
+    constant: float = 0.0
+
+    def evaluate(self, values: Sequence[float]) -> float:
+        total = self.constant
+        for var, weight in self.terms:
+            total += weight * values[var]
+        return total
+
+    def variables(self) -> tuple[int, ...]:
+        return tuple(var for var, _ in self.terms)
+
+
+@dataclass(frozen=True, slots=True)
+class Const:
+    value: float
+
+    def evaluate(self, values: Sequence[float]) -> float:
+        return self.value
+
+    def variables(self) -> tuple[int, ...]:
+        return ()
+
+
+@dataclass(frozen=True, slots=True)
+class Var:
+    index: int
+
+    def evaluate(self, values: Sequence[float]) -> float:
+        return values[self.index]
+
+    def variables(self) -> tuple[int, ...]:
+        return (self.index,)
+
+
+@dataclass(frozen=True, slots=True)
+class Binary:
+    op: TypingLiteral["+", "-", "*", "/"]
+    left: NumExpr
+    right: NumExpr
+
+    def evaluate(self, values: Sequence[float]) -> float:
+        a = self.left.evaluate(values)
+        b = self.right.evaluate(values)
+        if self.op == "+":
+            return a + b
+        if self.op == "-":
+            return a - b
+        if self.op == "*":
+            return a * b
+        if b == 0:
+            return math.nan
+        return a / b
+
+    def variables(self) -> tuple[int, ...]:
+        return tuple(dict.fromkeys(self.left.variables() + self.right.variables()))
+
+
+NumExpr: TypeAlias = Linear | Const | Var | Binary
+
+
+def linearize(expr: NumExpr) -> Linear | None:
+    """The linear form of ``expr`` or None when it is not linear."""
+    if isinstance(expr, Linear):
+        return expr
+    if isinstance(expr, Const):
+        return Linear((), expr.value)
+    if isinstance(expr, Var):
+        return Linear(((expr.index, 1.0),), 0.0)
+    left = linearize(expr.left)
+    right = linearize(expr.right)
+    if left is None or right is None:
+        return None
+    if expr.op in "+-":
+        sign = 1.0 if expr.op == "+" else -1.0
+        weights: dict[int, float] = dict(left.terms)
+        for var, weight in right.terms:
+            weights[var] = weights.get(var, 0.0) + sign * weight
+        return Linear(
+            tuple((v, w) for v, w in weights.items() if w != 0.0),
+            left.constant + sign * right.constant,
+        )
+    if expr.op == "*":
+        if not left.terms:
+            left, right = right, left
+        if right.terms:
+            return None
+        factor = right.constant
+        return Linear(
+            tuple((v, w * factor) for v, w in left.terms if w * factor != 0.0),
+            left.constant * factor,
+        )
+    if right.terms or right.constant == 0:
+        return None
+    divisor = right.constant
+    return Linear(tuple((v, w / divisor) for v, w in left.terms), left.constant / divisor)
+
+
+def simplify(expr: NumExpr) -> NumExpr:
+    """Linear form when linear (constants folded), else the tree as it is."""
+    linear = linearize(expr)
+    if linear is None:
+        return expr
+    if not linear.terms:
+        return Const(linear.constant)
+    return linear
+
+
+@dataclass(frozen=True, slots=True)
+class NumericCondition:
+    """``expr op 0``."""
+
+    expr: NumExpr
+    op: ConditionOperator
+
+    def holds(self, values: Sequence[float]) -> bool:
+        value = self.expr.evaluate(values)
+        if self.op == ">=":
+            return value >= 0
+        if self.op == ">":
+            return value > 0
+        return value == 0
+
+    def equality_key(self) -> tuple[int, float] | None:
+        """``(var, value)`` when this is ``values[var] == value``, for indexing."""
+        expr = self.expr
+        if self.op != "==" or not isinstance(expr, Linear) or len(expr.terms) != 1:
+            return None
+        var, weight = expr.terms[0]
+        return var, -expr.constant / weight
+
+
+@dataclass(frozen=True, slots=True)
+class NumericAssignment:
+    """``op values[var] expr`` (``assign``, ``increase``, ``decrease``, ``scale-up/down``)."""
+
+    var: int
+    op: AssignOperator
+    expr: NumExpr
+
+    def new_value(self, current: float, old_values: Sequence[float]) -> float:
+        value = self.expr.evaluate(old_values)
+        if self.op == "assign":
+            return value
+        if self.op == "increase":
+            return current + value
+        if self.op == "decrease":
+            return current - value
+        if self.op == "scale-up":
+            return current * value
+        if value == 0:
+            return math.nan
+        return current / value
+
+
+# -------------------------------------------------------------- conjunctions
+
+
+def mask_of(ids: Iterable[int]) -> int:
+    mask = 0
+    for i in ids:
+        mask |= 1 << i
+    return mask
+
+
+@dataclass(frozen=True, slots=True)
+class GroundConjunction:
+    """Positive facts, negative facts and numeric conditions that must all hold."""
+
+    positive: tuple[int, ...] = ()
+    negative: tuple[int, ...] = ()
+    numeric: tuple[NumericCondition, ...] = ()
+    positive_mask: int = field(default=0, compare=False)
+    negative_mask: int = field(default=0, compare=False)
+
+    @staticmethod
+    def make(
+        positive: Iterable[int], negative: Iterable[int], numeric: Iterable[NumericCondition]
+    ) -> GroundConjunction:
+        pos = tuple(sorted(set(positive)))
+        neg = tuple(sorted(set(negative)))
+        num = tuple(dict.fromkeys(numeric))
+        return GroundConjunction(pos, neg, num, mask_of(pos), mask_of(neg))
+
+    def holds(self, state: State) -> bool:
+        facts = state.facts
+        if facts & self.positive_mask != self.positive_mask or facts & self.negative_mask:
+            return False
+        values = state.values
+        return all(c.holds(values) for c in self.numeric)
+
+
+@dataclass(frozen=True, slots=True)
+class GroundEffect:
+    """Adds, deletes and numeric assignments, fired when one of ``condition`` holds.
+
+    An empty ``condition`` tuple means unconditional.
+    """
+
+    condition: tuple[GroundConjunction, ...]
+    add: tuple[int, ...]
+    delete: tuple[int, ...]
+    numeric: tuple[NumericAssignment, ...]
+    add_mask: int = field(default=0, compare=False)
+    delete_mask: int = field(default=0, compare=False)
+
+    @staticmethod
+    def make(
+        condition: Sequence[GroundConjunction],
+        add: Iterable[int],
+        delete: Iterable[int],
+        numeric: Iterable[NumericAssignment],
+    ) -> GroundEffect:
+        adds = tuple(sorted(set(add)))
+        dels = tuple(sorted(set(delete)))
+        return GroundEffect(
+            tuple(condition), adds, dels, tuple(numeric), mask_of(adds), mask_of(dels)
+        )
+
+    def fires(self, state: State) -> bool:
+        return any(c.holds(state) for c in self.condition)
+
+
+@dataclass(frozen=True, slots=True)
+class GroundAction:
+    """A ground action: one conjunctive precondition, unconditional and conditional effects."""
+
+    name: str
+    args: tuple[str, ...]
+    precondition: GroundConjunction
+    effect: GroundEffect
+    conditional: tuple[GroundEffect, ...] = ()
+    cost: float = 1.0
+    keep_mask: int = field(default=-1, compare=False)
+
+    @property
+    def step(self) -> PlanStep:
+        return PlanStep(self.name, self.args)
+
+    def __str__(self) -> str:
+        return str(self.step)
+
+    def applicable(self, state: State) -> bool:
+        return self.precondition.holds(state)
+
+    def apply(self, state: State) -> State:
+        """The successor state (PDDL 2.1: every condition and right-hand side reads ``state``)."""
+        facts, values = state
+        numeric = self.effect.numeric
+        if not self.conditional:
+            new_facts = (facts & self.keep_mask) | self.effect.add_mask
+            if not numeric:
+                return State(new_facts, values)
+            new_values = list(values)
+            for assignment in numeric:
+                var = assignment.var
+                new_values[var] = assignment.new_value(new_values[var], values)
+            return State(new_facts, tuple(new_values))
+        add = self.effect.add_mask
+        delete = self.effect.delete_mask
+        assignments = list(numeric)
+        for conditional in self.conditional:
+            if conditional.fires(state):
+                add |= conditional.add_mask
+                delete |= conditional.delete_mask
+                assignments.extend(conditional.numeric)
+        new_facts = (facts & ~delete) | add
+        if not assignments:
+            return State(new_facts, values)
+        new_values = list(values)
+        for assignment in assignments:
+            var = assignment.var
+            new_values[var] = assignment.new_value(new_values[var], values)
+        return State(new_facts, tuple(new_values))
+
+
+def make_action(
+    name: str,
+    args: tuple[str, ...],
+    precondition: GroundConjunction,
+    effect: GroundEffect,
+    conditional: Sequence[GroundEffect] = (),
+    cost: float = 1.0,
+) -> GroundAction:
+    return GroundAction(
+        name, args, precondition, effect, tuple(conditional), cost, ~effect.delete_mask
+    )
+
+
+# ---------------------------------------------------------- successor generator
+
+
+class SuccessorGenerator:
+    """Finds the applicable actions of a state without testing every action.
+
+    Each action is filed under one *trigger*: a numeric equality
+    ``values[var] == k`` (looked up by value) or else its rarest positive fact
+    (looked up through the state's bits); actions with neither are always tested.
+    """
+
+    __slots__ = ("_actions", "_by_fact", "_by_value", "_fact_mask", "_untriggered")
+
+    def __init__(self, actions: Sequence[GroundAction]) -> None:
+        self._actions = actions
+        usage: dict[int, int] = {}
+        for action in actions:
+            for fact in action.precondition.positive:
+                usage[fact] = usage.get(fact, 0) + 1
+        by_value: dict[int, dict[float, list[int]]] = {}
+        by_fact: dict[int, list[int]] = {}
+        untriggered: list[int] = []
+        for index, action in enumerate(actions):
+            pre = action.precondition
+            key = next(
+                (k for k in (c.equality_key() for c in pre.numeric) if k is not None), None
+            )
+            if key is not None:
+                by_value.setdefault(key[0], {}).setdefault(key[1], []).append(index)
+            elif pre.positive:
+                fact = min(pre.positive, key=lambda f: (usage[f], f))
+                by_fact.setdefault(fact, []).append(index)
+            else:
+                untriggered.append(index)
+        self._by_value = {var: {v: tuple(ix) for v, ix in table.items()} for var, table in by_value.items()}
+        self._by_fact = {fact: tuple(ix) for fact, ix in by_fact.items()}
+        self._fact_mask = mask_of(by_fact)
+        self._untriggered = tuple(untriggered)
+
+    def applicable(self, state: State) -> list[int]:
+        """Indices of the actions applicable in ``state``, ascending."""
+        facts, values = state
+        actions = self._actions
+        candidates: list[int] = list(self._untriggered)
+        for var, table in self._by_value.items():
+            hit = table.get(values[var])
+            if hit:
+                candidates.extend(hit)
+        bits = facts & self._fact_mask
+        by_fact = self._by_fact
+        while bits:
+            low = bits & -bits
+            candidates.extend(by_fact[low.bit_length() - 1])
+            bits ^= low
+        result = [i for i in candidates if actions[i].precondition.holds(state)]
+        result.sort()
+        return result
+
+
+# ------------------------------------------------------------------- the task
+
+
+@dataclass(frozen=True, slots=True)
+class GroundTask:
+    """A grounded planning task; build it with :func:`hriplan.planner.grounding.ground`."""
+
+    facts: tuple[Atom, ...]
+    variables: tuple[FluentRef, ...]
+    actions: tuple[GroundAction, ...]
+    init: State
+    goal: tuple[GroundConjunction, ...]
+    """Disjunctive normal form; the empty tuple is an unreachable goal."""
+    static_atoms: frozenset[Atom] = frozenset()
+    static_predicates: frozenset[str] = frozenset()
+    irrelevant_atoms: frozenset[Atom] = frozenset()
+    """Reachable fluent atoms no condition mentions; dropped from the state."""
+    irrelevant_fluents: frozenset[FluentRef] = frozenset()
+    static_values: Mapping[FluentRef, float] = field(default_factory=dict, compare=False)
+    """Values of the numeric fluents no action changes (folded into constants)."""
+    fact_ids: Mapping[Atom, int] = field(default_factory=dict, compare=False, repr=False)
+    variable_ids: Mapping[FluentRef, int] = field(default_factory=dict, compare=False, repr=False)
+    successors: SuccessorGenerator | None = field(default=None, compare=False, repr=False)
+
+    def with_initial_state(self, state: State) -> GroundTask:
+        """The same task solved from ``state`` (replanning without regrounding)."""
+        if len(state.values) != len(self.variables) or state.facts >> len(self.facts):
+            raise StateMismatchError("the state does not belong to this ground task")
+        return replace(self, init=state)
+
+    def is_goal(self, state: State) -> bool:
+        return any(c.holds(state) for c in self.goal)
+
+    def applicable(self, state: State) -> list[int]:
+        """Indices of the actions applicable in ``state``, ascending."""
+        if self.successors is None:
+            return [i for i, a in enumerate(self.actions) if a.applicable(state)]
+        return self.successors.applicable(state)
+
+    def true_atoms(self, state: State) -> list[Atom]:
+        """The fluent atoms true in ``state``, by fact id."""
+        return [atom for i, atom in enumerate(self.facts) if state.facts >> i & 1]
+
+    def state_from(
+        self, atoms: Iterable[Atom], values: Mapping[FluentRef, float] | None = None
+    ) -> State:
+        """The state where exactly ``atoms`` hold among the fluent atoms.
+
+        Static atoms may be listed or left out (they are implied).
+        Numeric variables not in ``values`` keep their initial value. Raises
+        :class:`StateMismatchError` when the state contradicts what grounding
+        folded away (a static atom or fluent with another value) or makes true
+        an atom grounding found unreachable: then ground again (with
+        ``may_become_true``).
+        """
+        facts = 0
+        for atom in atoms:
+            index = self.fact_ids.get(atom)
+            if index is not None:
+                facts |= 1 << index
+            elif atom.predicate in self.static_predicates:
+                if atom not in self.static_atoms:
+                    raise StateMismatchError(
+                        f"static atom {_atom_text(atom)} was false when the task was grounded",
+                        hint="ground again with the predicate in fluent_predicates",
+                    )
+            elif atom not in self.irrelevant_atoms:
+                raise StateMismatchError(
+                    f"atom {_atom_text(atom)} was unreachable when the task was grounded",
+                    hint="ground again with this atom in may_become_true",
+                )
+        new_values = list(self.init.values)
+        for fluent, value in (values or {}).items():
+            var = self.variable_ids.get(fluent)
+            if var is not None:
+                new_values[var] = value
+            elif fluent in self.static_values and self.static_values[fluent] != value:
+                raise StateMismatchError(
+                    f"static fluent {fluent.function} {' '.join(fluent.args)} was "
+                    f"{self.static_values[fluent]} when the task was grounded, not {value}",
+                    hint="ground the task again",
+                )
+        return State(facts, tuple(new_values))
+
+    def value_of(self, state: State, fluent: FluentRef) -> float:
+        return state.values[self.variable_ids[fluent]]
+
+
+def _atom_text(atom: Atom) -> str:
+    return "(" + " ".join((atom.predicate, *atom.args)) + ")"
+
+
+def atom_text(atom: Atom) -> str:
+    """``(pred a b)``."""
+    return _atom_text(atom)
