@@ -280,8 +280,7 @@ EXISTS_DOMAIN = """
 def test_existential_quantifier_ranges_over_objects_and_constants() -> None:
     domain = parse_domain(EXISTS_DOMAIN)
     problem_text = (
-        "(define (problem x) (:domain pick) (:objects i1 i2 - item) "
-        "(:init {init}) (:goal (ok)))"
+        "(define (problem x) (:domain pick) (:objects i1 i2 - item) (:init {init}) (:goal (ok)))"
     )
     plan = (PlanStep("check"),)
     for init, valid in [

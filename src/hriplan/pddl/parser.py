@@ -18,9 +18,9 @@ import bisect
 import difflib
 import re
 import warnings
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import NoReturn, TypeVar
 
 from hriplan.errors import PddlError, PddlSemanticError, PddlSyntaxError, UnsupportedFeatureError
 from hriplan.pddl.diagnostics import PddlWarning
@@ -66,6 +66,8 @@ from hriplan.pddl.model import (
     is_variable,
 )
 from hriplan.pddl.typing_index import TypeHierarchy
+
+_T = TypeVar("_T")
 
 __all__ = ["load_domain", "load_problem", "parse_domain", "parse_problem"]
 
@@ -261,15 +263,26 @@ def _read(src: _Source) -> list[_Node]:
     if stack:
         innermost = stack[-1]
         line, column = src.line_col(innermost.pos)
-        what = _describe(innermost)
         extra = f" ({len(stack)} lists are still open)" if len(stack) > 1 else ""
-        raise src.error(
+        error = src.error(
             PddlSyntaxError,
-            f"unclosed '(' {what}: the file ends before its ')'{extra}",
+            f"{_describe(innermost)} is never closed: the file ends before its ')'{extra}",
             innermost.pos,
             hint=f"add the missing ')' for the list opened at line {line}, column {column}",
         )
+        raise _Unclosed(error, top)
     return top
+
+
+class _Unclosed(Exception):
+    """The text ends inside a list. ``forms`` is the tree as if the lists were closed,
+    which lets the builder look for a more precise error (a list nested where it
+    cannot be is usually where the ')' went missing)."""
+
+    def __init__(self, error: PddlError, forms: list[_Node]) -> None:
+        super().__init__(str(error))
+        self.error = error
+        self.forms = forms
 
 
 def _misplaced_section(src: _Source, stack: list[_List], section: str, pos: int) -> NoReturn:
@@ -278,8 +291,7 @@ def _misplaced_section(src: _Source, stack: list[_List], section: str, pos: int)
     line, column = src.line_col(pos)
     raise src.error(
         PddlSyntaxError,
-        f"unclosed '(' {_describe(unclosed)}: '({section}' at line {line}, column {column} "
-        "is inside it",
+        f"{_describe(unclosed)} is not closed before '({section}' at line {line}, column {column}",
         unclosed.pos,
         hint="a ')' is missing somewhere between these two places",
     )
@@ -292,7 +304,7 @@ def _describe(node: _List) -> str:
         if not isinstance(item, _Sym):
             break
         words.append(item.text)
-    return f"'({' '.join(words)}'" if words else "'('"
+    return f"'({' '.join(words)}'" if words else "a '('"
 
 
 def _close_matches(word: str, candidates: Iterable[str]) -> str | None:
@@ -431,8 +443,11 @@ class _Builder:
         """``-object`` (a missing space, seen in IPC files) -> ``-`` ``object``, with a warning."""
         result: list[_Node] = []
         for item in items:
-            if isinstance(item, _Sym) and len(item.text) > 1 and item.text[0] == "-" and not (
-                _is_number(item.text)
+            if (
+                isinstance(item, _Sym)
+                and len(item.text) > 1
+                and item.text[0] == "-"
+                and not (_is_number(item.text))
             ):
                 self.warn(f"'{item.text}' read as '- {item.text[1:]}'", item)
                 result.append(_Sym("-", item.pos))
@@ -475,9 +490,9 @@ class _Builder:
         result.extend((sym, (OBJECT_TYPE,)) for sym in pending)
         return result
 
-    def variables(self, node: _Node, scope: dict[str, tuple[str, ...]]) -> tuple[
-        tuple[TypedName, ...], dict[str, tuple[str, ...]]
-    ]:
+    def variables(
+        self, node: _Node, scope: dict[str, tuple[str, ...]]
+    ) -> tuple[tuple[TypedName, ...], dict[str, tuple[str, ...]]]:
         """A ``(?x - t …)`` list: the typed variables and the scope extended with them."""
         parameters = self.list_node(node, "a list of variables")
         seen: set[str] = set()
@@ -511,16 +526,21 @@ class _Builder:
         if text[0] == "?":
             if text not in scope:
                 hint = _close_matches(text, scope)
-                if hint is None:
-                    names = " ".join(scope) or "none"
-                    hint = f"variables in scope: {names}"
+                if hint is None and scope:
+                    hint = "variables in scope: " + " ".join(scope)
+                elif hint is None:
+                    hint = "only objects fit here; a variable needs a parameter or a quantifier"
                 self.semantic(f"undeclared variable '{text}'", node, hint)
             return text
         if self.objects is None:
             return text
         types = self.objects.get(text)
         if types is None:
-            hint = _close_matches(text, self.objects)
+            hint = _close_matches(text, self.objects) or (
+                "declare it in (:objects …)"
+                if isinstance(self, _ProblemBuilder)
+                else "declare it in (:constants …)"
+            )
             if text in self.predicates or text in self.functions:
                 hint = f"'{text}' is a {'predicate' if text in self.predicates else 'function'}"
                 hint += "; did a '(' go missing?"
@@ -692,9 +712,7 @@ class _Builder:
                 return Equals(self.term(left, scope, None, "="), self.term(right, scope, None, "="))
             self.use(":numeric-fluents", node)
             operator: ComparisonOperator = head  # type: ignore[assignment]
-            return Comparison(
-                operator, self.expression(left, scope), self.expression(right, scope)
-            )
+            return Comparison(operator, self.expression(left, scope), self.expression(right, scope))
         if head in _ASSIGNS or head == "when":
             self.syntax(f"'{head}' is an effect, not a condition", node)
         return self.atom(node, scope)
@@ -702,9 +720,7 @@ class _Builder:
     def is_term(self, node: _Node) -> bool:
         """An argument of ``=`` that names an object/variable (not a number or function)."""
         return (
-            isinstance(node, _Sym)
-            and not _is_number(node.text)
-            and node.text not in self.functions
+            isinstance(node, _Sym) and not _is_number(node.text) and node.text not in self.functions
         )
 
     def expect_count(self, node: _List, count: int, shape: str) -> None:
@@ -739,9 +755,7 @@ class _Builder:
         if head == "when":
             self.expect_count(node, 2, "(when condition effect)")
             self.use(":conditional-effects", node)
-            return ConditionalEffect(
-                self.condition(items[1], scope), self.effect(items[2], scope)
-            )
+            return ConditionalEffect(self.condition(items[1], scope), self.effect(items[2], scope))
         if head == "forall":
             self.expect_count(node, 2, "(forall (?x - type …) effect)")
             self.use(":conditional-effects", node)
@@ -763,8 +777,11 @@ class _Builder:
             operator: AssignOperator = head  # type: ignore[assignment]
             return NumericEffect(operator, fluent, self.expression(items[2], scope))
         if head in _CONNECTIVES or head in _COMPARISONS:
-            self.syntax(f"'{head}' is a condition, not an effect", node,
-                        "conditions go in :precondition or inside (when condition effect)")
+            self.syntax(
+                f"'{head}' is a condition, not an effect",
+                node,
+                "conditions go in :precondition or inside (when condition effect)",
+            )
         return AtomEffect(self.atom(node, scope))
 
 
@@ -792,8 +809,11 @@ def _sections(
             builder.syntax("expected a section keyword such as :requirements", section)
         if head in unsupported:
             builder.context = None
-            builder.unsupported(f"{unsupported[head]} are not supported", section,
-                                "hriplan reads PDDL 2.1 level 2 (numeric, non-temporal)")
+            builder.unsupported(
+                f"{unsupported[head]} are not supported",
+                section,
+                "hriplan reads PDDL 2.1 level 2 (numeric, non-temporal)",
+            )
         if head not in known:
             hint = _close_matches(head, known) or "known sections: " + " ".join(known)
             builder.syntax(f"unknown section '{head}'", section, hint)
@@ -833,8 +853,7 @@ def _root(src: _Source, forms: list[_Node], kind: str) -> tuple[_List, str]:
         hint = f"this is a {other} file" if header.head() == other else None
         raise src.error(PddlSyntaxError, f"expected ({kind} name)", header.pos, hint=hint)
     if len(header.items) != 2 or not isinstance(header.items[1], _Sym):
-        raise src.error(PddlSyntaxError, f"expected exactly one name in ({kind} name)",
-                        header.pos)
+        raise src.error(PddlSyntaxError, f"expected exactly one name in ({kind} name)", header.pos)
     return root, header.items[1].text
 
 
@@ -860,8 +879,11 @@ class _DomainBuilder(_Builder):
             action = self.action(node)
             if action.name in action_names:
                 line, column = self.src.line_col(action_names[action.name])
-                self.semantic(f"duplicate action '{action.name}'", node.items[1],
-                              f"the first one is at line {line}, column {column}")
+                self.semantic(
+                    f"duplicate action '{action.name}'",
+                    node.items[1],
+                    f"the first one is at line {line}, column {column}",
+                )
             action_names[action.name] = node.pos
             actions.append(action)
         self.context = None
@@ -900,9 +922,7 @@ class _DomainBuilder(_Builder):
                     parent_syms = parent_node.items[1:]
                 else:
                     parent_syms = [parent_node]
-                parents = tuple(
-                    dict.fromkeys(self.name(p, "a type name") for p in parent_syms)
-                )
+                parents = tuple(dict.fromkeys(self.name(p, "a type name") for p in parent_syms))
                 parents_used.extend((p, self.name(p, "a type name")) for p in parent_syms)
                 for sym in pending:
                     self.declare_type(declared, declared_at, sym, parents)
@@ -917,14 +937,18 @@ class _DomainBuilder(_Builder):
             self.declare_type(declared, declared_at, sym, (OBJECT_TYPE,))
         for parent_sym, parent in parents_used:
             if parent != OBJECT_TYPE and parent not in declared:
-                self.warn(f"type '{parent}' is used as a parent but not declared; "
-                          "declaring it as a subtype of object", parent_sym)
+                self.warn(
+                    f"type '{parent}' is used as a parent but not declared; "
+                    "declaring it as a subtype of object",
+                    parent_sym,
+                )
                 declared[parent] = TypeDef(parent, (OBJECT_TYPE,))
         self.hierarchy = TypeHierarchy(declared.values())
         cycle = self.hierarchy.find_cycle()
         if cycle is not None:
-            self.semantic("cyclic type hierarchy: " + " - ".join(cycle), declared_at.get(
-                cycle[0], node))
+            self.semantic(
+                "cyclic type hierarchy: " + " - ".join(cycle), declared_at.get(cycle[0], node)
+            )
         return tuple(declared.values())
 
     def declare_type(
@@ -940,8 +964,11 @@ class _DomainBuilder(_Builder):
             return
         if sym.text in declared_at:
             line, column = self.src.line_col(declared_at[sym.text].pos)
-            self.semantic(f"type '{sym.text}' is declared twice", sym,
-                          f"the first declaration is at line {line}, column {column}")
+            self.semantic(
+                f"type '{sym.text}' is declared twice",
+                sym,
+                f"the first declaration is at line {line}, column {column}",
+            )
         declared_at[sym.text] = sym
         declared[sym.text] = TypeDef(sym.text, parents)
 
@@ -992,8 +1019,12 @@ class _DomainBuilder(_Builder):
             parameters, _ = self.variables(_params_of(declaration), {})
             index += 1
             result_type = NUMBER_TYPE
-            if index < len(items) and isinstance(items[index], _Sym) and (
-                items[index].text == "-"  # type: ignore[union-attr]
+            if (
+                index < len(items)
+                and isinstance(items[index], _Sym)
+                and (
+                    items[index].text == "-"  # type: ignore[union-attr]
+                )
             ):
                 if index + 1 >= len(items):
                     self.syntax("expected a type after '-'", items[index])
@@ -1101,8 +1132,10 @@ class _ProblemBuilder(_Builder):
         self.expect_count(node, 1, "(:domain name)")
         name = self.name(node.items[1], "the domain's name")
         if self.domain is not None and name != self.domain.name:
-            self.warn(f"problem is for domain '{name}' but domain '{self.domain.name}' was "
-                      "given", node.items[1])
+            self.warn(
+                f"problem is for domain '{name}' but domain '{self.domain.name}' was given",
+                node.items[1],
+            )
         return name
 
     def object_defs(self, node: _List | None) -> tuple[TypedName, ...]:
@@ -1118,11 +1151,13 @@ class _ProblemBuilder(_Builder):
             if self.objects is not None:
                 if sym.text in self.objects:
                     if self.objects[sym.text] == types:
-                        self.warn(f"object '{sym.text}' repeats a domain constant; ignored",
-                                  sym)
+                        self.warn(f"object '{sym.text}' repeats a domain constant; ignored", sym)
                         continue
-                    self.semantic(f"object '{sym.text}' is a domain constant of type "
-                                  f"{_type_text(self.objects[sym.text])}", sym)
+                    self.semantic(
+                        f"object '{sym.text}' is a domain constant of type "
+                        f"{_type_text(self.objects[sym.text])}",
+                        sym,
+                    )
                 self.objects[sym.text] = types
             result.append(TypedName(sym.text, types))
         return tuple(result)
@@ -1146,19 +1181,24 @@ class _ProblemBuilder(_Builder):
                 if previous is not None:
                     if previous[0].value != value:
                         line, column = self.src.line_col(previous[1].pos)
-                        self.semantic(f"{_fluent_text(fluent)} is given two values", fact,
-                                      f"the first one is at line {line}, column {column}")
+                        self.semantic(
+                            f"{_fluent_text(fluent)} is given two values",
+                            fact,
+                            f"the first one is at line {line}, column {column}",
+                        )
                     self.warn(f"{_fluent_text(fluent)} is initialised twice", fact)
                     continue
                 values[fluent] = (NumericInit(fluent, value), fact)
             elif head == "not":
-                self.warn("negative literal in :init ignored (the initial state is closed)",
-                          fact)
+                self.warn("negative literal in :init ignored (the initial state is closed)", fact)
             elif head in _CONNECTIVES or head in _COMPARISONS:
                 self.syntax(f"'{head}' cannot appear in :init: it lists true facts", fact)
-            elif head == "at" and len(fact.items) == 3 and _is_number(
-                getattr(fact.items[1], "text", "")
-            ) and "at" not in self.predicates:
+            elif (
+                head == "at"
+                and len(fact.items) == 3
+                and _is_number(getattr(fact.items[1], "text", ""))
+                and "at" not in self.predicates
+            ):
                 self.unsupported("timed initial literals are not supported", fact)
             else:
                 atom = self.atom(fact, {})
@@ -1184,16 +1224,21 @@ class _ProblemBuilder(_Builder):
         self.expect_count(node, 2, "(:metric minimize expression)")
         direction = self.symbol(node.items[1], "minimize or maximize")
         if direction not in ("minimize", "maximize"):
-            self.syntax(f"expected minimize or maximize, found '{direction}'", node.items[1],
-                        _close_matches(direction, ("minimize", "maximize")))
+            self.syntax(
+                f"expected minimize or maximize, found '{direction}'",
+                node.items[1],
+                _close_matches(direction, ("minimize", "maximize")),
+            )
         self.in_metric = True
         try:
             expression = self.expression(node.items[2], {})
         finally:
             self.in_metric = False
         if _mentions_total_time(expression):
-            self.warn("total-time in the metric of a non-temporal problem (it counts steps)",
-                      node.items[2])
+            self.warn(
+                "total-time in the metric of a non-temporal problem (it counts steps)",
+                node.items[2],
+            )
         chosen: MetricDirection = direction  # type: ignore[assignment]
         return Metric(chosen, expression)
 
@@ -1219,26 +1264,57 @@ def _atom_text(atom: Atom) -> str:
 # ------------------------------------------------------------------- public API
 
 
+def _parse(
+    text: str, file: str | None, kind: str, build: Callable[[_Source, _List, str], _T]
+) -> _T:
+    src = _Source(text, file)
+    try:
+        forms = _read(src)
+    except _Unclosed as unclosed:
+        # Build the auto-closed tree: an error found there pinpoints the missing ')'
+        # better than "the file ends"; if there is none, report the unclosed list.
+        try:
+            root, name = _root(src, unclosed.forms, kind)
+            build(src, root, name)
+        except PddlError as error:
+            if error.hint is None or "')'" not in error.hint:
+                error.hint = ((error.hint + "; ") if error.hint else "") + (
+                    "the '(' at line "
+                    f"{unclosed.error.line}, column {unclosed.error.column} is never closed: "
+                    "perhaps its ')' is missing here"
+                )
+            raise error from None
+        raise unclosed.error from None
+    root, name = _root(src, forms, kind)
+    return build(src, root, name)
+
+
 def parse_domain(text: str, file: str | None = None) -> Domain:
     """Parse a domain's text; ``file`` names it in errors and warnings."""
-    src = _Source(text, file)
-    root, name = _root(src, _read(src), "domain")
-    return _DomainBuilder(src).build(root, name)
+    return _parse(
+        text, file, "domain", lambda src, root, name: _DomainBuilder(src).build(root, name)
+    )
 
 
 def parse_problem(text: str, domain: Domain | None = None, file: str | None = None) -> Problem:
     """Parse a problem's text, checked against ``domain`` when one is given."""
-    src = _Source(text, file)
-    root, name = _root(src, _read(src), "problem")
-    return _ProblemBuilder(src, domain).build(root, name)
+    return _parse(
+        text,
+        file,
+        "problem",
+        lambda src, root, name: _ProblemBuilder(src, domain).build(root, name),
+    )
 
 
 def _read_file(path: str | Path) -> str:
     try:
         return Path(path).read_text(encoding="utf-8", errors="replace")
     except OSError as error:
-        raise PddlError(f"cannot read the file: {error.strerror or error}", file=str(path),
-                        hint="check the path") from error
+        raise PddlError(
+            f"cannot read the file: {error.strerror or error}",
+            file=str(path),
+            hint="check the path",
+        ) from error
 
 
 def load_domain(path: str | Path) -> Domain:

@@ -104,9 +104,7 @@ def objects_by_type(
     return {name: tuple(names) for name, names in members.items()}
 
 
-def objects_of_types(
-    by_type: dict[str, tuple[str, ...]], types: Sequence[str]
-) -> tuple[str, ...]:
+def objects_of_types(by_type: dict[str, tuple[str, ...]], types: Sequence[str]) -> tuple[str, ...]:
     """Objects of any of ``types`` (an ``either`` list), without duplicates, in order."""
     if len(types) == 1:
         return by_type.get(types[0], ())

@@ -248,9 +248,7 @@ class PlanSimulator:
             raise _Failure(f"unknown action '{name}'")
         args = tuple(arg.lower() for arg in step.args)
         if len(args) != len(action.parameters):
-            signature = " ".join(
-                f"{p.name} - {_type_text(p.types)}" for p in action.parameters
-            )
+            signature = " ".join(f"{p.name} - {_type_text(p.types)}" for p in action.parameters)
             raise _Failure(
                 f"action '{name}' takes {len(action.parameters)} argument"
                 f"{'s' if len(action.parameters) != 1 else ''}, got {len(args)}",
@@ -594,9 +592,9 @@ def _run(
     return report, states
 
 
-def validate_plan(domain: Domain, problem: Problem, plan: Plan | Sequence[PlanStep]) -> (
-    ValidationReport
-):
+def validate_plan(
+    domain: Domain, problem: Problem, plan: Plan | Sequence[PlanStep]
+) -> ValidationReport:
     """Execute ``plan`` from the initial state and check the goal at the end."""
     report, _ = _run(domain, problem, plan, keep_states=False)
     return report
