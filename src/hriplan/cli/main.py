@@ -60,7 +60,10 @@ _register_commands()
 def main() -> None:
     """Run the CLI; print ``HriplanError`` without a traceback and exit with its code."""
     try:
-        app(standalone_mode=False)
+        # Without standalone mode click returns a command's typer.Exit code instead of exiting.
+        code = app(standalone_mode=False)
+        if isinstance(code, int) and code != 0:
+            sys.exit(code)
     except HriplanError as error:
         typer.echo(str(error), err=True)
         sys.exit(error.exit_code)
