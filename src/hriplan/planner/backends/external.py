@@ -135,7 +135,7 @@ class ExternalCommandPlanner:
         source, text = (str(plan_file), plan_file.read_text(errors="replace")) if plan_file else (
             "planner output", stdout)
         try:
-            plan = parse_plan_text(text)
+            plan = parse_plan_text(text, source, lenient=plan_file is None)
         except HriplanError as error:
             return PlanStatus.ERROR, None, f"cannot read the plan in {source}: {error}"
         if not plan and not any(p.search(output) for p in _EMPTY_PLAN_PATTERNS):

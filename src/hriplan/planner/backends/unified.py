@@ -415,7 +415,13 @@ class UnifiedPlanningPlanner:
         missing = self._unavailable()
         if missing is not None:
             return PlanResult(PlanStatus.UNSUPPORTED, planner=self.name, message=missing)
+        loading = time.perf_counter()
+        try:
+            _environment()  # importing unified-planning takes seconds the first time
+        except UnifiedPlanningUnavailable as error:
+            return PlanResult(PlanStatus.UNSUPPORTED, planner=self.name, message=str(error))
         started = time.perf_counter()
+        load_time = started - loading
         try:
             converted = to_unified_planning(domain, problem)
         except UnifiedPlanningUnavailable as error:
@@ -439,7 +445,8 @@ class UnifiedPlanningPlanner:
                 )
         finished = time.perf_counter()
         stats = PlanStats(
-            times={"convert": converted_at - started, "search": finished - converted_at}
+            times={"load": load_time, "convert": converted_at - started,
+                   "search": finished - converted_at}
         )
         status_name = up_result.status.name
         status = _STATUS_NAMES.get(status_name, PlanStatus.ERROR)
