@@ -226,9 +226,13 @@ class _Source:
 
     def warn(self, message: str, pos: int, context: str | None = None) -> None:
         line, column = self.line_col(pos)
-        warnings.warn(
+        # Reported at the PDDL file's line (not at a line of this module), so the
+        # default warning display points the user at the file.
+        warnings.warn_explicit(
             PddlWarning(message, file=self.file, line=line, column=column, context=context),
-            stacklevel=5,
+            PddlWarning,
+            self.file or "<string>",
+            line,
         )
 
 
