@@ -292,7 +292,7 @@ class _Unclosed(Exception):
 def _misplaced_section(src: _Source, stack: list[_List], section: str, pos: int) -> NoReturn:
     """A ``(:action`` (etc.) nested inside a construct: that construct was never closed."""
     unclosed = stack[-2]
-    line, column = src.line_col(pos)
+    line, column = src.line_col(stack[-1].pos)
     raise src.error(
         PddlSyntaxError,
         f"{_describe(unclosed)} is not closed before '({section}' at line {line}, column {column}",
