@@ -23,7 +23,7 @@ from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
-from typing import IO, Any
+from typing import IO, Any, Protocol
 
 from hriplan.errors import JournalError
 
@@ -90,7 +90,27 @@ class NullJournal:
         """Nothing to release."""
 
 
-JournalSink = Journal | MemoryJournal | NullJournal
+class JournalSink(Protocol):
+    """Anything records can be written to (a file journal, memory, a live display)."""
+
+    def write(self, record: Mapping[str, Any]) -> None: ...
+
+    def close(self) -> None: ...
+
+
+class TeeJournal:
+    """Writes every record to several sinks (the file journal and a live display)."""
+
+    def __init__(self, *sinks: JournalSink) -> None:
+        self.sinks = sinks
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        for sink in self.sinks:
+            sink.write(record)
+
+    def close(self) -> None:
+        for sink in self.sinks:
+            sink.close()
 
 
 @dataclass(slots=True)

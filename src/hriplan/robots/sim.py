@@ -65,6 +65,12 @@ KNOWN_BEHAVIORS = frozenset(
         "praise",
         "farewell",
         "pause",
+        "none",
+        "call_supervisor",
+        "request_charge",
+        "point_at_arm",
+        "mirror_correction",
+        "demonstrate_pose",
     }
 )
 
