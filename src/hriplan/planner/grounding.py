@@ -512,6 +512,21 @@ class _Undefined(Exception):
     """A static fluent without a value: the construct using it can never apply."""
 
 
+_UNDEFINED = object()
+
+
+def _expression_variables(construct: Expression | Comparison) -> list[str]:
+    if isinstance(construct, Comparison):
+        return _expression_variables(construct.left) + _expression_variables(construct.right)
+    if isinstance(construct, Number):
+        return []
+    if isinstance(construct, FluentRef):
+        return [a for a in construct.args if is_variable(a)]
+    if isinstance(construct, Negate):
+        return _expression_variables(construct.operand)
+    return _expression_variables(construct.left) + _expression_variables(construct.right)
+
+
 class _Instantiator:
     def __init__(self, ctx: LiftedContext, reach: _Reachability) -> None:
         self.ctx = ctx
@@ -521,6 +536,42 @@ class _Instantiator:
             if not ctx.is_static_atom(atom):
                 self.fact_ids[atom] = len(self.fact_ids)
         self.var_ids: dict[FluentRef, int] = {}
+        self._variables_of: dict[int, tuple[str, ...]] = {}
+        self._cache: dict[tuple[int, tuple[str, ...]], object] = {}
+
+    def _key(self, construct: Expression | Comparison, mapping: dict[str, str]) -> tuple[int, tuple[str, ...]]:
+        ident = id(construct)
+        names = self._variables_of.get(ident)
+        if names is None:
+            names = tuple(dict.fromkeys(_expression_variables(construct)))
+            self._variables_of[ident] = names
+        return ident, tuple(mapping.get(n, n) for n in names)
+
+    def cached_expression(self, expr: Expression, mapping: dict[str, str]) -> NumExpr:
+        key = self._key(expr, mapping)
+        hit = self._cache.get(key)
+        if hit is None:
+            try:
+                hit = self.expression(expr, mapping)
+            except _Undefined:
+                hit = _UNDEFINED
+            self._cache[key] = hit
+        if hit is _UNDEFINED:
+            raise _Undefined
+        return hit  # type: ignore[return-value]
+
+    def cached_comparison(self, cmp: Comparison, mapping: dict[str, str]) -> tuple[NumExpr, str] | bool:
+        key = self._key(cmp, mapping)
+        hit = self._cache.get(key)
+        if hit is None:
+            try:
+                hit = self.comparison(cmp, mapping)
+            except _Undefined:
+                hit = _UNDEFINED
+            self._cache[key] = hit
+        if hit is _UNDEFINED:
+            raise _Undefined
+        return hit  # type: ignore[return-value]
 
     def var(self, ref: FluentRef) -> int:
         index = self.var_ids.get(ref)
@@ -586,7 +637,7 @@ class _Instantiator:
                     if not ctx.static_literal_holds(lit, mapping):
                         return None
                 else:
-                    outcome = self.comparison(lit.comparison, mapping)
+                    outcome = self.cached_comparison(lit.comparison, mapping)
                     if outcome is False:
                         return None
                     if outcome is not True:
@@ -628,7 +679,7 @@ class _Instantiator:
                             and eff.fluent.function == "total-cost"
                             and eff.op == "increase"
                         ):
-                            value = self.expression(eff.value, inner)
+                            value = self.cached_expression(eff.value, inner)
                             if isinstance(value, Const):
                                 cost = value.value
         except _Undefined:
@@ -667,7 +718,7 @@ class _Instantiator:
 
     def _numeric_effect(self, eff: NumericEffect, mapping: dict[str, str], target: _Effect) -> None:
         ref = FluentRef(eff.fluent.function, tuple(mapping.get(a, a) for a in eff.fluent.args))
-        value = self.expression(eff.value, mapping)
+        value = self.cached_expression(eff.value, mapping)
         target.numeric.append((self.var(ref), eff.op, value))
 
     def goal(self) -> list[_Conj]:

@@ -171,12 +171,25 @@ class RelaxedPlanHeuristic:
         return _RelaxedAction(parent, pre, tuple(adds), effect, (), ())
 
     def _finish_contributions(self, actions: list[_RelaxedAction]) -> None:
-        prop_of_condition = {prop: i for i, prop in enumerate(self._condition_base)}
-        by_var: dict[int, list[int]] = {}
+        # Conditions with the same variable part (differing only in the constant)
+        # form a family: an effect changes all of them by the same delta.
+        family_of_key: dict[object, int] = {}
+        families: list[list[int]] = []
+        family_expr: list[_RelaxedCondition] = []
         for c_index, cond in enumerate(self.conditions):
-            for var in cond.variables:
-                by_var.setdefault(var, []).append(c_index)
-        del prop_of_condition
+            expr = cond.expr
+            key: object = expr.terms if isinstance(expr, Linear) else ("tree", c_index)
+            family = family_of_key.get(key)
+            if family is None:
+                family = len(families)
+                family_of_key[key] = family
+                families.append([])
+                family_expr.append(cond)
+            families[family].append(c_index)
+        by_var: dict[int, list[int]] = {}
+        for family, members in enumerate(families):
+            for var in sorted(self.conditions[members[0]].variables):
+                by_var.setdefault(var, []).append(family)
         for ra in actions:
             effect = ra.effect
             if effect is None:
@@ -186,19 +199,18 @@ class RelaxedPlanHeuristic:
                 ra.adds = ra.adds + negs
             if not effect.numeric:
                 continue
-            affected = {a.var for a in effect.numeric}
             touched: dict[int, None] = {}
-            for var in sorted(affected):
-                for c_index in by_var.get(var, ()):
-                    touched[c_index] = None
+            for var in sorted({a.var for a in effect.numeric}):
+                for family in by_var.get(var, ()):
+                    touched[family] = None
             static: list[tuple[int, float]] = []
             dynamic: list[int] = []
-            for c_index in touched:
-                delta = _constant_delta(self.conditions[c_index], effect)
+            for family in touched:
+                delta = _constant_delta(family_expr[family], effect)
                 if delta is None:
-                    dynamic.append(c_index)
+                    dynamic.extend(families[family])
                 elif delta > 0:
-                    static.append((c_index, delta))
+                    static.extend((c_index, delta) for c_index in families[family])
             ra.static_contributions = tuple(static)
             ra.dynamic_contributions = tuple(dynamic)
 

@@ -255,11 +255,7 @@ class _Normalizer:
                 continue
             self.check_size(len(result) * len(part))
             result = [_join(c, d) for c in result for d in part]
-        unique: dict[Conjunct, None] = {}
-        for conj in result:
-            if not _contradictory(conj):
-                unique[conj] = None
-        return list(unique)
+        return list(dict.fromkeys(result))
 
     @staticmethod
     def check_size(size: int) -> None:
@@ -278,15 +274,6 @@ def _join(a: Conjunct, b: Conjunct) -> Conjunct:
     literals = dict.fromkeys(a.literals)
     literals.update(dict.fromkeys(b.literals))
     return Conjunct(tuple(literals), a.variables + b.variables)
-
-
-def _contradictory(conj: Conjunct) -> bool:
-    """A conjunction holding an atom and its negation (syntactically) is false."""
-    positive = {lit.atom for lit in conj.literals if isinstance(lit, AtomLiteral) and lit.positive}
-    return any(
-        isinstance(lit, AtomLiteral) and not lit.positive and lit.atom in positive
-        for lit in conj.literals
-    )
 
 
 def to_dnf(

@@ -29,6 +29,7 @@ from hriplan.planner.heuristic import INFINITY, Evaluation, RelaxedPlanHeuristic
 from hriplan.planner.task import GroundTask, State
 
 _TIME_CHECK_EVERY = 64
+_BOOST = 1000
 
 
 class SearchOutcome(enum.Enum):
@@ -89,8 +90,12 @@ class _Searcher:
         return result
 
     # ------------------------------------------------------------------ EHC
-    def ehc(self) -> list[int] | None:
-        """A plan, or None when hill climbing is stuck."""
+    def ehc(self, *, lookahead: bool = True, helpful_only: bool = True) -> list[int] | None:
+        """A plan, or None when hill climbing is stuck.
+
+        ``helpful_only=False`` lets the breadth-first improvement step fall back
+        to all applicable actions when the helpful ones lead nowhere better.
+        """
         task = self.task
         state = task.init
         plan: list[int] = []
@@ -116,9 +121,11 @@ class _Searcher:
                 evaluation = self.evaluate(state)
             if evaluation.dead_end:
                 return None
-            jump = self.lookahead(state, evaluation, on_path)
+            jump = self.lookahead(state, evaluation, on_path) if lookahead else None
             if jump is None:
-                jump = self.improve(state, evaluation, on_path)
+                jump = self.improve(state, evaluation, on_path, helpful_only=True)
+            if jump is None and not helpful_only:
+                jump = self.improve(state, evaluation, on_path, helpful_only=False)
             if jump is None:
                 return None
             steps, state, evaluation = jump
@@ -163,7 +170,7 @@ class _Searcher:
         return None
 
     def improve(
-        self, state: State, evaluation: Evaluation, on_path: set[State]
+        self, state: State, evaluation: Evaluation, on_path: set[State], *, helpful_only: bool
     ) -> tuple[list[int], State, Evaluation | None] | None:
         """Breadth-first search over helpful actions for a strictly better state."""
         task = self.task
@@ -174,7 +181,9 @@ class _Searcher:
             current, current_eval = queue.popleft()
             self.tick()
             self.expanded += 1
-            helpful = current_eval.helpful or tuple(task.applicable(current))
+            helpful = (current_eval.helpful if helpful_only else ()) or tuple(
+                task.applicable(current)
+            )
             for action_index in helpful:
                 action = task.actions[action_index]
                 if not action.applicable(current):
@@ -195,20 +204,40 @@ class _Searcher:
         return None
 
     # ----------------------------------------------------------------- GBFS
-    def gbfs(self) -> tuple[list[int] | None, bool]:
-        """(plan, exhausted): a plan, or None with ``exhausted`` when the space is empty."""
+    def gbfs(self) -> list[int] | None:
+        """Complete GBFS: a plan, or None once every reachable state was expanded.
+
+        Two open lists (all successors; successors through helpful actions) are
+        popped in turn, the helpful one boosted after each new best value (as in
+        Fast Downward's preferred-operator queues); duplicates are detected on
+        generation, so each state is evaluated and expanded at most once.
+        """
         task = self.task
         init = task.init
         if task.is_goal(init):
-            return [], False
+            return []
         init_eval = self.evaluate(init)
         if init_eval.dead_end:
-            return None, True
+            return None
         counter = itertools.count()
         parents: dict[State, tuple[State | None, int]] = {init: (None, -1)}
-        open_list: list[tuple[float, int, int, State]] = [(init_eval.value, 0, next(counter), init)]
-        while open_list:
-            _, _, _, state = heapq.heappop(open_list)
+        expanded: set[State] = set()
+        regular: list[tuple[float, int, State]] = [(init_eval.value, next(counter), init)]
+        preferred: list[tuple[float, int, State]] = []
+        best = init_eval.value
+        boost = 0
+        turn = 0
+        while regular or preferred:
+            use_preferred = preferred and (boost > 0 or turn % 2 == 1 or not regular)
+            turn += 1
+            if use_preferred:
+                boost = max(0, boost - 1)
+                _, _, state = heapq.heappop(preferred)
+            else:
+                _, _, state = heapq.heappop(regular)
+            if state in expanded:
+                continue
+            expanded.add(state)
             self.tick()
             helpful = set(self.evaluate(state).helpful)
             for action_index, successor in self.successors(state):
@@ -216,13 +245,19 @@ class _Searcher:
                     continue
                 parents[successor] = (state, action_index)
                 if task.is_goal(successor):
-                    return _path(parents, successor), False
+                    return _path(parents, successor)
                 succ_eval = self.evaluate(successor)
-                if succ_eval.value == INFINITY:
+                value = succ_eval.value
+                if value == INFINITY:
                     continue
-                preferred = 0 if action_index in helpful else 1
-                heapq.heappush(open_list, (succ_eval.value, preferred, next(counter), successor))
-        return None, True
+                entry = (value, next(counter), successor)
+                heapq.heappush(regular, entry)
+                if action_index in helpful:
+                    heapq.heappush(preferred, entry)
+                if value < best:
+                    best = value
+                    boost += _BOOST
+        return None
 
 
 def _path(parents: dict[State, tuple[State | None, int]], state: State) -> list[int]:
@@ -268,10 +303,11 @@ def search(
         if searcher.evaluate(task.init).dead_end:
             return result(SearchOutcome.UNSOLVABLE, None, "relaxation")
         if use_ehc:
-            plan = searcher.ehc()
-            if plan is not None:
-                return result(SearchOutcome.SOLVED, plan, "ehc")
-        plan, exhausted = searcher.gbfs()
+            for lookahead, helpful_only in ((True, True), (False, False)):
+                plan = searcher.ehc(lookahead=lookahead, helpful_only=helpful_only)
+                if plan is not None:
+                    return result(SearchOutcome.SOLVED, plan, "ehc")
+        plan = searcher.gbfs()
         if plan is not None:
             return result(SearchOutcome.SOLVED, plan, "gbfs")
         return result(SearchOutcome.UNSOLVABLE, None, "gbfs")

@@ -1,0 +1,45 @@
+"""Shared helpers of the planner tests: the catalogue, the visible IPC set, loading."""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from pathlib import Path
+
+import pytest
+
+TESTS_DIR = Path(__file__).resolve().parents[1]
+REPO_ROOT = TESTS_DIR.parent
+SHARED = REPO_ROOT.parent / "shared"
+IPC_DIR = SHARED / "benchmarks" / "ipc-numeric"
+
+if str(TESTS_DIR) not in sys.path:
+    sys.path.insert(0, str(TESTS_DIR))
+
+
+def ipc_instances() -> list[tuple[str, Path, Path]]:
+    """(name, domain file, problem file) of every visible IPC instance; empty when absent."""
+    if not IPC_DIR.is_dir():
+        return []
+    found = []
+    for domain_dir in sorted(p for p in IPC_DIR.iterdir() if p.is_dir()):
+        for problem in sorted(domain_dir.glob("p*.pddl")):
+            found.append((f"{domain_dir.name}/{problem.stem}", domain_dir / "domain.pddl", problem))
+    return found
+
+
+def load_pair(domain_path: Path, problem_path: Path):  # type: ignore[no-untyped-def]
+    """Parse a domain and problem file, silencing the parser's leniency warnings."""
+    from hriplan.pddl.parser import load_domain, load_problem
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        domain = load_domain(domain_path)
+        problem = load_problem(problem_path, domain)
+    return domain, problem
+
+
+@pytest.fixture
+def ipc_required() -> None:
+    if not IPC_DIR.is_dir():
+        pytest.skip(f"{IPC_DIR} is absent")

@@ -1,0 +1,174 @@
+"""The reachability grounder against its naive twin, static folding, relevance, states."""
+
+from __future__ import annotations
+
+import pytest
+from catalogue import load_catalogue
+from conftest import ipc_instances, load_pair
+from random_tasks import random_task
+
+from hriplan.errors import UnsupportedFeatureError
+from hriplan.pddl.model import Atom, FluentRef
+from hriplan.pddl.parser import parse_domain, parse_problem
+from hriplan.planner.grounding import ground, reachable_instances
+from hriplan.planner.naive_grounding import naive_ground
+from hriplan.planner.task import Linear, StateMismatchError
+
+
+def fast_reachable(domain, problem, **kwargs):  # type: ignore[no-untyped-def]
+    ctx, reach = reachable_instances(domain, problem, **kwargs)
+    actions = set()
+    for rule_index, args in reach.instances:
+        action = domain.actions[reach.rules[rule_index].action_index]
+        actions.add((action.name, args[: len(action.parameters)]))
+    atoms = {a for a in reach.reached if a.predicate in ctx.fluent_predicates}
+    return actions, atoms
+
+
+def assert_same_as_naive(domain, problem, **kwargs):  # type: ignore[no-untyped-def]
+    actions, atoms = fast_reachable(domain, problem, **kwargs)
+    naive = naive_ground(domain, problem, **kwargs)
+    assert actions == set(naive.actions)
+    assert atoms == set(naive.atoms)
+
+
+@pytest.mark.parametrize("seed", range(120))
+def test_random_tasks_ground_like_the_naive_oracle(seed: int) -> None:
+    domain_text, problem_text = random_task(seed)
+    domain = parse_domain(domain_text)
+    problem = parse_problem(problem_text, domain)
+    assert_same_as_naive(domain, problem)
+
+
+@pytest.mark.parametrize("entry", load_catalogue(), ids=lambda e: e.name)
+def test_catalogue_grounds_like_the_naive_oracle(entry) -> None:  # type: ignore[no-untyped-def]
+    domain, problem = load_pair(entry.domain, entry.problem)
+    assert_same_as_naive(domain, problem)
+
+
+_NAIVE_TOO_SLOW = {"mprime/p05", "petrobras/p01", "plotting/p01", "rover/p12"}
+
+
+@pytest.mark.parametrize(
+    "name,domain_path,problem_path",
+    [
+        pytest.param(*item, marks=pytest.mark.slow) if item[0] in _NAIVE_TOO_SLOW else item
+        for item in ipc_instances()
+    ],
+    ids=lambda x: x if isinstance(x, str) else "",
+)
+def test_ipc_grounds_like_the_naive_oracle(name, domain_path, problem_path) -> None:  # type: ignore[no-untyped-def]
+    domain, problem = load_pair(domain_path, problem_path)
+    assert_same_as_naive(domain, problem)
+
+
+HRI_LIKE_DOMAIN = """
+(define (domain mini-hri)
+  (:requirements :typing :fluents :negative-preconditions :conditional-effects)
+  (:types component)
+  (:predicates (done ?q - component) (can_continue) (answer_received ?q - component))
+  (:functions (component_position ?q - component) (current_component) (total-cost))
+  (:action ask
+    :parameters (?q - component)
+    :precondition (and (can_continue) (= (component_position ?q) (current_component))
+                       (not (done ?q)))
+    :effect (and (done ?q) (increase (current_component) 1) (increase (total-cost) 2)))
+  (:action acknowledge
+    :parameters (?q - component)
+    :precondition (and (answer_received ?q) (done ?q))
+    :effect (not (answer_received ?q))))
+"""
+
+HRI_LIKE_PROBLEM = """
+(define (problem three) (:domain mini-hri)
+  (:objects a b c - component)
+  (:init (can_continue) (= (component_position a) 0) (= (component_position b) 1)
+         (= (component_position c) 2) (= (current_component) 0) (= (total-cost) 0))
+  (:goal (and (done a) (done b) (done c))))
+"""
+
+
+def mini_hri():  # type: ignore[no-untyped-def]
+    domain = parse_domain(HRI_LIKE_DOMAIN)
+    return domain, parse_problem(HRI_LIKE_PROBLEM, domain)
+
+
+def test_static_fluents_fold_into_a_condition_on_one_variable() -> None:
+    domain, problem = mini_hri()
+    task = ground(domain, problem)
+    assert task.variables == (FluentRef("current_component"),)
+    by_args = {a.args: a for a in task.actions if a.name == "ask"}
+    for position, obj in enumerate("abc"):
+        (condition,) = by_args[(obj,)].precondition.numeric
+        assert condition.op == "=="
+        assert isinstance(condition.expr, Linear)
+        assert condition.equality_key() == (0, float(position))
+    # can_continue is static: folded away, not a state fact
+    assert Atom("can_continue") not in task.fact_ids
+    # acknowledge needs answer_received, which nothing makes true
+    assert all(a.name != "acknowledge" for a in task.actions)
+
+
+def test_irrelevant_fluents_leave_the_state_but_action_costs_stay() -> None:
+    domain, problem = mini_hri()
+    task = ground(domain, problem)
+    assert FluentRef("total-cost") in task.irrelevant_fluents
+    assert {a.cost for a in task.actions} == {2.0}
+
+
+def test_may_become_true_keeps_the_actions_that_need_external_facts() -> None:
+    domain, problem = mini_hri()
+    external = [Atom("answer_received", (q,)) for q in "abc"]
+    task = ground(domain, problem, may_become_true=external)
+    assert sorted(a.args for a in task.actions if a.name == "acknowledge") == [("a",), ("b",), ("c",)]
+    assert not task.init.facts & sum(1 << task.fact_ids[a] for a in external)
+    assert_same_as_naive(domain, problem, may_become_true=external)
+
+
+def test_state_from_atoms_and_values_and_mismatches() -> None:
+    domain, problem = mini_hri()
+    task = ground(domain, problem, may_become_true=[Atom("answer_received", ("b",))])
+    state = task.state_from(
+        [Atom("done", ("a",)), Atom("can_continue")], {FluentRef("current_component"): 1.0}
+    )
+    assert task.true_atoms(state) == [Atom("done", ("a",))]
+    assert task.value_of(state, FluentRef("current_component")) == 1.0
+    assert task.with_initial_state(state).init == state
+    with pytest.raises(StateMismatchError):
+        task.state_from([Atom("answer_received", ("a",))])
+    with pytest.raises(StateMismatchError):
+        task.state_from([], {FluentRef("component_position", ("a",)): 5.0})
+
+
+def test_fluent_predicates_stay_in_the_state() -> None:
+    domain, problem = mini_hri()
+    task = ground(domain, problem, fluent_predicates=["can_continue"])
+    assert Atom("can_continue") in task.fact_ids
+    lost = task.state_from([])
+    assert task.applicable(lost) == []
+
+
+def test_exploding_disjunctions_are_reported_as_unsupported() -> None:
+    ors = " ".join(f"(or (p{i}) (q{i}))" for i in range(16))
+    preds = " ".join(f"(p{i}) (q{i})" for i in range(16))
+    domain = parse_domain(
+        f"(define (domain big) (:requirements :disjunctive-preconditions) (:predicates (g) {preds})"
+        f" (:action a :parameters () :precondition (and {ors}) :effect (g)))"
+    )
+    problem = parse_problem("(define (problem b) (:domain big) (:init) (:goal (g)))", domain)
+    with pytest.raises(UnsupportedFeatureError):
+        ground(domain, problem)
+
+
+def test_successor_generator_matches_testing_every_action() -> None:
+    entry = next(e for e in load_catalogue() if e.name == "interview/problem05")
+    domain, problem = load_pair(entry.domain, entry.problem)
+    task = ground(domain, problem)
+    state = task.init
+    for _ in range(40):
+        indexed = task.applicable(state)
+        brute = [i for i, a in enumerate(task.actions) if a.applicable(state)]
+        assert indexed == brute
+        if not indexed:
+            break
+        state = task.actions[indexed[-1]].apply(state)
