@@ -1,0 +1,26 @@
+"""Shared helpers for the back-end tests: the catalogue on sys.path, model loading."""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from pathlib import Path
+
+TESTS_DIR = Path(__file__).resolve().parents[1]
+if str(TESTS_DIR) not in sys.path:
+    sys.path.insert(0, str(TESTS_DIR))
+
+from catalogue import CatalogueEntry  # noqa: E402
+from hriplan.pddl import load_domain, load_problem  # noqa: E402
+from hriplan.pddl.model import Domain, Problem  # noqa: E402
+
+REPO_ROOT = TESTS_DIR.parent
+SHARED = REPO_ROOT.parent / "shared"
+
+
+def load_entry(entry: CatalogueEntry) -> tuple[Domain, Problem]:
+    """Parse a catalogue entry, silencing the lenient-parser warnings."""
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        domain = load_domain(entry.domain)
+        return domain, load_problem(entry.problem, domain)
