@@ -55,8 +55,14 @@ def _check_solution(planner: Planner, entry: CatalogueEntry, timeout: float) -> 
         assert len(result.plan) >= entry.shortest_plan_length
 
 
-ENHSP_SOLVABLE = [e for e in CATALOGUE if e.solvable and e.name not in ENHSP_SLOW]
-ENHSP_REST = [e for e in CATALOGUE if not e.solvable or e.name in ENHSP_SLOW]
+# Each ENHSP run starts a JVM (~1 s): by default one solvable problem per domain, the rest
+# (the unsolvable ones included) with -m slow.
+ENHSP_SOLVABLE = [
+    e for e in CATALOGUE
+    if e.solvable and e.name not in ENHSP_SLOW
+    and e is next(o for o in CATALOGUE if o.solvable and o.domain == e.domain)
+]
+ENHSP_REST = [e for e in CATALOGUE if e not in ENHSP_SOLVABLE]
 
 
 @pytest.mark.parametrize("entry", ENHSP_SOLVABLE, ids=_ids(ENHSP_SOLVABLE))
