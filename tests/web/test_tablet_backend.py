@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import asyncio
+from concurrent.futures import ThreadPoolExecutor
 from typing import Any
 
 import pytest
@@ -31,7 +32,9 @@ class FakePage:
 
 
 def _run(coro: Any) -> Any:
-    return asyncio.run(coro)
+    # In a thread of its own: Playwright's sync API keeps an event loop in the main thread.
+    with ThreadPoolExecutor(max_workers=1) as pool:
+        return pool.submit(asyncio.run, coro).result()
 
 
 def test_commands_reach_the_page_and_answers_are_recorded_first() -> None:

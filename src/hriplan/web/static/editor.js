@@ -104,10 +104,14 @@
     list.textContent = "";
     (dialogue || []).forEach(function (turn) {
       const li = document.createElement("li");
-      const who = document.createElement("span");
-      who.className = "speaker";
-      who.textContent = turn.speaker + ": ";
-      li.appendChild(who);
+      if (turn.speaker) {
+        const who = document.createElement("span");
+        who.className = "speaker";
+        who.textContent = turn.speaker + ": ";
+        li.appendChild(who);
+      } else {
+        li.className = "muted";
+      }
       li.appendChild(document.createTextNode(turn.text));
       list.appendChild(li);
     });

@@ -107,12 +107,13 @@
   function startListen(command) {
     currentListen = command;
     const closed = command.options && command.options.length > 0;
-    if (closed && shownOptions.length === 0) renderOptions(command.options);
-    openForm.hidden = closed || command.expect === "stage" || command.expect === "pose";
-    if (command.expect === "confirmation" && shownOptions.length === 0) {
+    if (command.expect === "confirmation") {
       renderOptions([{ value: "yes", text: ui.yes }, { value: "no", text: ui.no }]);
-      openForm.hidden = true;
+    } else if (closed && shownOptions.length === 0) {
+      renderOptions(command.options);
     }
+    openForm.hidden = closed || command.expect !== "answer";
+    if (command.expect === "stage" || command.expect === "pose") renderObservation(command);
     if (!openForm.hidden) { openInput.value = ""; openInput.focus(); }
     listening.hidden = false;
     setState(ui.your_turn);
@@ -130,6 +131,37 @@
         setState(ui.no_answer);
       }
     }, Math.max(0.2, command.timeout_s) * 1000);
+  }
+
+  // Get Up & Go stages and rehabilitation poses: a tablet cannot see them, so the
+  // person beside the patient taps what they observe.
+  function renderObservation(command) {
+    const started = Date.now();
+    const buttons = command.expect === "stage"
+      ? [{ text: ui.stage_reached.replace("{stage}", command.target), percept: function () {
+          return { type: "stage", stage: command.target, elapsed_s: (Date.now() - started) / 1000 };
+        } }]
+      : [
+          { text: ui.pose_right, percept: function () { return { type: "pose", pose: command.target, correct: true }; } },
+          { text: ui.pose_wrong, percept: function () { return { type: "pose", pose: command.target, correct: false, wrong_arms: ["left", "right"] }; } },
+        ];
+    optionsBox.textContent = "";
+    buttons.forEach(function (spec, index) {
+      const button = document.createElement("button");
+      button.type = "button";
+      button.className = "option";
+      button.id = "option-" + index;
+      button.textContent = spec.text;
+      button.addEventListener("click", function () {
+        if (currentListen === null || currentListen.id !== command.id) return;
+        stopListening();
+        const message = spec.percept();
+        message.command_id = command.id;
+        send(message);
+        setState(ui.thanks);
+      });
+      optionsBox.appendChild(button);
+    });
   }
 
   const behaviorText = {

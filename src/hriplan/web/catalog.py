@@ -1,0 +1,239 @@
+"""Tasks as the web app sees them: shipped task files plus the ones saved in the editor,
+checked by the model's own checker, and previewed as the dialogue of their nominal plan.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from hriplan.errors import HriplanError, TaskFileError
+from hriplan.model.loading import list_tasks, parse_task_text, shipped_task_path
+from hriplan.web.storage import TASK_NAME_PATTERN, Store
+
+PREVIEW_PLAN_TIMEOUT_S = 20.0
+
+
+@dataclass(frozen=True, slots=True)
+class TaskEntry:
+    name: str
+    label: str
+    shipped: bool
+
+
+@dataclass(frozen=True, slots=True)
+class Issue:
+    """One checker message, placed at its YAML path and line."""
+
+    message: str
+    yaml_path: str | None = None
+    line: int | None = None
+    column: int | None = None
+    hint: str | None = None
+    severity: str = "error"
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "message": self.message,
+            "yaml_path": self.yaml_path,
+            "line": self.line,
+            "column": self.column,
+            "hint": self.hint,
+            "severity": self.severity,
+        }
+
+
+@dataclass(frozen=True, slots=True)
+class CheckReport:
+    """What the editor shows: the problems, and the nominal dialogue when there are none."""
+
+    issues: tuple[Issue, ...] = ()
+    dialogue: tuple[dict[str, str], ...] = ()
+    plan_length: int | None = None
+    plan_message: str | None = None
+    title: str | None = None
+    languages: tuple[str, ...] = field(default_factory=tuple)
+
+    @property
+    def playable(self) -> bool:
+        return not self.issues and self.plan_length is not None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {
+            "issues": [issue.to_dict() for issue in self.issues],
+            "dialogue": list(self.dialogue),
+            "plan_length": self.plan_length,
+            "plan_message": self.plan_message,
+            "title": self.title,
+            "languages": list(self.languages),
+            "playable": self.playable,
+        }
+
+
+def is_shipped(name: str) -> bool:
+    return name in list_tasks()
+
+
+def available_tasks(store: Store) -> list[TaskEntry]:
+    """Shipped tasks first, then the ones saved from the editor."""
+    entries = [TaskEntry(name, name, True) for name in list_tasks()]
+    entries += [TaskEntry(name, f"{name} (saved)", False) for name in store.task_names()]
+    return entries
+
+
+def task_text(store: Store, name: str) -> str:
+    """The YAML text of a shipped or saved task."""
+    path = shipped_task_path(name) if TASK_NAME_PATTERN.match(name) else None
+    if path is not None:
+        return path.read_text(encoding="utf-8")
+    saved = store.task_yaml(name)
+    if saved is not None:
+        return saved
+    raise TaskFileError(
+        f"no task named {name!r}",
+        hint="pick one of the tasks in the list, or save one from the task editor",
+    )
+
+
+def task_title(store: Store, name: str) -> str:
+    try:
+        task, _lines = parse_task_text(task_text(store, name))
+    except HriplanError:
+        return name
+    title = task.title
+    if isinstance(title, str):
+        return title
+    if isinstance(title, dict):
+        first = title.get("en") or next(iter(title.values()), name)
+        return str(first[0] if isinstance(first, list) else first)
+    return name
+
+
+def suggest_name(store: Store, base: str) -> str:
+    stem = re.sub(r"[^a-z0-9_-]+", "-", base.lower()).strip("-")[:40] or "task"
+    taken = set(list_tasks()) | set(store.task_names())
+    for number in range(1, 1000):
+        candidate = f"{stem}-{number}" if number > 1 or stem in taken else stem
+        if candidate not in taken:
+            return candidate
+    return f"{stem}-new"
+
+
+def _issue_of(error: HriplanError) -> Issue:
+    return Issue(
+        message=error.message,
+        yaml_path=getattr(error, "yaml_path", None),
+        line=error.line,
+        column=error.column,
+        hint=error.hint,
+    )
+
+
+def check_text(text: str, lang: str) -> CheckReport:
+    """Load, check, compile and plan ``text``; every problem is an ``Issue`` with its place."""
+    from hriplan.model.checks import check_task
+    from hriplan.model.compiler import compile_task
+
+    try:
+        task, lines = parse_task_text(text)
+    except TaskFileError as error:
+        return CheckReport(issues=(_issue_of(error),))
+    found = check_task(task, lines=lines)
+    issues = tuple(_issue_of_check(item) for item in found)
+    errors = tuple(issue for issue in issues if issue.severity == "error")
+    title = task_title_of(task)
+    languages = tuple(task.languages)
+    if errors:
+        return CheckReport(issues=issues, title=title, languages=languages)
+    preview_lang = lang if lang in task.languages else task.languages[0]
+    try:
+        compiled = compile_task(task, preview_lang, check=False)
+        plan, message = _nominal_plan(compiled)
+    except HriplanError as error:
+        return CheckReport(issues=(*issues, _issue_of(error)), title=title, languages=languages)
+    if plan is None:
+        return CheckReport(
+            issues=issues, plan_message=message, title=title, languages=languages
+        )
+    dialogue = dialogue_lines(compiled.explain(plan, preview_lang))
+    return CheckReport(
+        issues=tuple(i for i in issues if i.severity != "error"),
+        dialogue=dialogue,
+        plan_length=len(plan),
+        title=title,
+        languages=languages,
+    )
+
+
+def _issue_of_check(item: Any) -> Issue:
+    """A checker finding (``TaskFileError`` or an issue record) as an ``Issue``."""
+    if isinstance(item, HriplanError):
+        return _issue_of(item)
+    return Issue(
+        message=str(getattr(item, "message", item)),
+        yaml_path=getattr(item, "yaml_path", None),
+        line=getattr(item, "line", None),
+        column=getattr(item, "column", None),
+        hint=getattr(item, "hint", None),
+        severity=str(getattr(item, "severity", "error")),
+    )
+
+
+def task_title_of(task: Any) -> str:
+    title = task.title
+    if isinstance(title, str):
+        return title
+    if isinstance(title, dict):
+        first = title.get("en") or next(iter(title.values()), "")
+        return str(first[0] if isinstance(first, list) else first)
+    return str(title)
+
+
+def _nominal_plan(compiled: Any) -> tuple[Sequence[Any] | None, str | None]:
+    from hriplan.planner.builtin import BuiltinPlanner
+
+    result = BuiltinPlanner().solve(compiled.domain, compiled.problem, PREVIEW_PLAN_TIMEOUT_S)
+    if result.solved and result.plan is not None:
+        return result.plan, None
+    detail = f": {result.message}" if result.message else ""
+    return None, f"no nominal plan ({result.status.value}){detail}"
+
+
+def dialogue_lines(explained: str) -> tuple[dict[str, str], ...]:
+    """Split ``CompiledTask.explain`` output into turns ``{step, speaker, text}``."""
+    turns: list[dict[str, str]] = []
+    for raw in explained.splitlines():
+        if not raw.strip():
+            continue
+        match = _STEP_LINE.match(raw)
+        step, body = (match.group(1), match.group(2)) if match else ("", raw.strip())
+        speaker, text = "", body.strip()
+        says = _SAYS.match(text)
+        if says:
+            speaker, text = "Robot", says.group(1)
+        turns.append({"step": step, "speaker": speaker, "text": text})
+    return tuple(turns)
+
+
+_STEP_LINE = re.compile(r"^\s*(\d+)\s+(.*)$")
+_SAYS = re.compile(r'^robot says:\s*"?(.*?)"?$')
+
+
+def require_playable(text: str, lang: str) -> None:
+    """Refuse to start a session on a task that does not check or has no nominal plan."""
+    report = check_text(text, lang)
+    if report.issues and any(issue.severity == "error" for issue in report.issues):
+        first = report.issues[0]
+        raise TaskFileError(
+            first.message, yaml_path=first.yaml_path, line=first.line, hint=first.hint
+        )
+    if lang not in report.languages:
+        raise TaskFileError(
+            f"the task has no texts in language {lang!r}",
+            yaml_path="languages",
+            hint=f"use one of: {', '.join(report.languages)}",
+        )
+    if report.plan_length is None:
+        raise TaskFileError(report.plan_message or "the task has no nominal plan")

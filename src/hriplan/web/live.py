@@ -1,0 +1,542 @@
+"""Live sessions: one per patient tablet, each driven by the real-time executor.
+
+``SessionManager`` owns the sessions of this server process. A ``LiveSession``
+pairs with one tablet (one-time code), runs the executor with a ``TabletBackend``
+when the clinician starts it, commits every answer and journal record as it
+arrives, and pushes a state snapshot to the consoles watching it.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import contextlib
+import logging
+import time
+from collections import deque
+from collections.abc import Mapping
+from datetime import timedelta
+from pathlib import Path
+from typing import Any
+
+from fastapi import WebSocket, WebSocketDisconnect
+from jinja2 import Environment
+
+from hriplan.errors import HriplanError
+from hriplan.robots.base import (
+    BatteryLow,
+    CallSupervisor,
+    Command,
+    Listen,
+    Percept,
+    PersonDetected,
+    PersonLost,
+    RunBehavior,
+    Say,
+    ShowOptions,
+    StopPressed,
+)
+from hriplan.web import auth, runner
+from hriplan.web.config import WebConfig
+from hriplan.web.storage import FINAL_STATUSES, Store, utcnow
+from hriplan.web.tablet import TabletAnswer, TabletBackend
+
+log = logging.getLogger("hriplan.web.live")
+
+TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
+TIMELINE_LENGTH = 300
+PLAN_AHEAD_SHOWN = 40
+STOP_GRACE_S = 5.0
+
+INJECTABLE: Mapping[str, type[Percept]] = {
+    "person_lost": PersonLost,
+    "person_detected": PersonDetected,
+    "battery_low": BatteryLow,
+    "stop": StopPressed,
+}
+
+
+class SessionControlError(HriplanError):
+    """A control that does not fit the session's state (start twice, no tablet…)."""
+
+
+class LiveSession:
+    """One session while it can still run; retired to storage when it ends."""
+
+    def __init__(
+        self,
+        manager: SessionManager,
+        *,
+        session_id: str,
+        task_name: str,
+        task_yaml: str,
+        language: str,
+        pairing_code: str,
+    ) -> None:
+        self.manager = manager
+        self.session_id = session_id
+        self.task_name = task_name
+        self.task_yaml = task_yaml
+        self.language = language
+        self.pairing_code: str | None = pairing_code
+        self.tablet_token: str | None = None
+        self.status = "waiting"
+        self.end_reason: str | None = None
+        self.component = ""
+        self.act = ""
+        self.text = ""
+        self.actions = 0
+        self.replans: list[dict[str, Any]] = []
+        self.plan_ahead: list[str] = []
+        self.timeline: deque[dict[str, str]] = deque(maxlen=TIMELINE_LENGTH)
+        self.alerts: list[str] = []
+        self._seq = 0
+        self._started = time.monotonic()
+        self._task: asyncio.Task[None] | None = None
+        self._watchers: set[WebSocket] = set()
+        self._publish_pending = False
+        self._broadcasting: asyncio.Future[None] | None = None
+        self._tablet_socket: WebSocket | None = None
+        config = manager.config
+        self.backend = TabletBackend(
+            on_answer=self._on_answer,
+            on_command=self._on_command,
+            on_tablet_event=self._on_tablet_event,
+            listen_timeout_s=config.listen_timeout_s,
+        )
+        self.control = runner.SessionControl()
+        self.core: Any = None  # the executor's SessionCore while the session runs
+
+    # ----------------------------------------------------------- controls
+    @property
+    def store(self) -> Store:
+        return self.manager.store
+
+    async def start(self) -> None:
+        if self.status != "waiting":
+            raise SessionControlError(f"the session is {self.status}, it cannot start again")
+        if not self.backend.connected:
+            raise SessionControlError(
+                "no tablet is connected", hint="open /tablet on the tablet and type the code"
+            )
+        self.status = "running"
+        self.store.set_status(self.session_id, "running")
+        self._log("status", "session started")
+        await self.backend.notify({"type": "status", "status": "running"})
+        self._task = asyncio.create_task(self._drive(), name=f"session-{self.session_id}")
+        self.publish()
+
+    async def pause(self) -> None:
+        if self.status != "running":
+            raise SessionControlError(f"the session is {self.status}; only a running one pauses")
+        self.control.pause()
+        self.status = "paused"
+        self.store.set_status(self.session_id, "paused")
+        self._log("status", "paused by the clinician")
+        await self.backend.notify({"type": "status", "status": "paused"})
+        self.publish()
+
+    async def resume(self) -> None:
+        if self.status != "paused":
+            raise SessionControlError(f"the session is {self.status}, not paused")
+        self.control.resume()
+        self.status = "running"
+        self.store.set_status(self.session_id, "running")
+        self._log("status", "resumed by the clinician")
+        await self.backend.notify({"type": "status", "status": "running"})
+        self.publish()
+
+    async def stop(self, reason: str) -> None:
+        """End the session now (the clinician's stop): no further command is sent."""
+        if self.status in FINAL_STATUSES:
+            return
+        self._log("status", reason)
+        if self._task is None:
+            await self._finish("stopped", reason, result=None)
+            return
+        self.control.stop(reason)
+        self.control.resume()
+        self.backend.inject(StopPressed())
+        try:
+            await asyncio.wait_for(asyncio.shield(self._task), STOP_GRACE_S)
+        except TimeoutError:
+            self._task.cancel()
+            with contextlib.suppress(asyncio.CancelledError, Exception):
+                await self._task
+            if self.status not in FINAL_STATUSES:
+                await self._finish("stopped", reason, result=None)
+
+    async def inject(self, event: str) -> None:
+        percept_type = INJECTABLE.get(event)
+        if percept_type is None:
+            raise SessionControlError(
+                f"unknown event {event!r}", hint="one of: " + ", ".join(sorted(INJECTABLE))
+            )
+        if self.status not in ("running", "paused"):
+            raise SessionControlError("events can only be injected into a running session")
+        self._log("inject", f"clinician injected {event}")
+        self.backend.inject(percept_type())
+        self.publish()
+
+    # ------------------------------------------------------------- tablet
+    async def attach_tablet(self, websocket: WebSocket) -> None:
+        """Serve one tablet connection until it closes; a newer one replaces it."""
+        previous = self._tablet_socket
+        self._tablet_socket = websocket
+        if previous is not None:
+            self.backend.detach(previous)
+            with contextlib.suppress(Exception):
+                await previous.close(code=4409)
+        await self.backend.attach(websocket)
+        await self.backend.notify({"type": "status", "status": self.status})
+        self._log("tablet", "tablet connected")
+        self.publish()
+        try:
+            while True:
+                data = await websocket.receive_json()
+                if self.status in FINAL_STATUSES:
+                    continue
+                percept = self.backend.receive_from_page(data)
+                if percept is not None:
+                    self._log("percept", _describe_percept(percept))
+                    self.publish()
+        except (WebSocketDisconnect, RuntimeError, ValueError):
+            pass
+        finally:
+            self.backend.detach(websocket)
+            if self._tablet_socket is websocket:
+                self._tablet_socket = None
+                self._log("tablet", "tablet disconnected")
+                self.publish()
+
+    # -------------------------------------------------------- console view
+    async def watch(self, websocket: WebSocket) -> None:
+        self._watchers.add(websocket)
+        try:
+            await websocket.send_json({"type": "state", "state": self.snapshot()})
+            while True:
+                await websocket.receive_text()
+        except (WebSocketDisconnect, RuntimeError):
+            pass
+        finally:
+            self._watchers.discard(websocket)
+
+    def snapshot(self) -> dict[str, Any]:
+        return {
+            "session_id": self.session_id,
+            "status": self.status,
+            "end_reason": self.end_reason,
+            "pairing_code": self.pairing_code,
+            "paired": self.tablet_token is not None,
+            "tablet_connected": self.backend.connected,
+            "component": self.component,
+            "act": self.act,
+            "text": self.text,
+            "actions": self.actions,
+            "replans": self.replans,
+            "plan_ahead": self.plan_ahead[:PLAN_AHEAD_SHOWN],
+            "timeline": list(self.timeline),
+            "alerts": self.alerts,
+            "result_html": self.manager.result_html(self.session_id),
+        }
+
+    def publish(self) -> None:
+        """Push the state to every watching console (coalesced per loop turn)."""
+        if self._publish_pending:
+            return
+        self._publish_pending = True
+        asyncio.get_running_loop().call_soon(self._start_broadcast)
+
+    def _start_broadcast(self) -> None:
+        self._broadcasting = asyncio.ensure_future(self._broadcast())
+
+    async def _broadcast(self) -> None:
+        self._publish_pending = False
+        if not self._watchers:
+            return
+        message = {"type": "state", "state": self.snapshot()}
+        for websocket in list(self._watchers):
+            try:
+                await websocket.send_json(message)
+            except Exception:
+                self._watchers.discard(websocket)
+
+    # ------------------------------------------------------------ callbacks
+    def _clock(self) -> str:
+        seconds = time.monotonic() - self._started
+        return f"{int(seconds // 60):02d}:{seconds % 60:05.2f}"
+
+    def _log(self, kind: str, text: str) -> None:
+        self.timeline.append({"at": self._clock(), "kind": kind, "text": text})
+
+    def journal_record(self, kind: str, payload: Mapping[str, Any]) -> None:
+        """Commit one journal record to the database (the executor's records and ours)."""
+        self._seq += 1
+        self.store.add_journal(self.session_id, self._seq, kind, payload)
+
+    def _on_answer(self, answer: TabletAnswer) -> None:
+        # Committed before the executor sees the percept: a crash now loses nothing.
+        self.store.add_answer(
+            self.session_id,
+            component=answer.component,
+            act=answer.act,
+            value=answer.value,
+            attempt=answer.attempt,
+            modality=answer.channel,
+        )
+
+    def _on_command(self, command: Command) -> None:
+        if isinstance(command, Say):
+            if command.component_id:
+                self.component = command.component_id
+            if command.act_id:
+                self.act = command.act_id
+            self.text = command.text
+            self._log("command", f"say: {command.text}")
+        elif isinstance(command, Listen):
+            self._log("command", f"listen {command.timeout_s:g}s for {command.act_id}")
+        elif isinstance(command, ShowOptions):
+            self._log("command", "options: " + " | ".join(o.text for o in command.options))
+        elif isinstance(command, RunBehavior):
+            self._log("command", f"behaviour {command.name}")
+        elif isinstance(command, CallSupervisor):
+            self.alerts.append(command.message or command.reason)
+            self._log("alert", f"supervisor called: {command.message or command.reason}")
+        else:
+            self._log("command", command.kind)
+        self.publish()
+
+    def _on_tablet_event(self, percept: Percept) -> None:
+        self._log("alert", f"patient pressed: {percept.kind}")
+
+    def on_journal(self, record: Mapping[str, Any]) -> None:
+        """One executor journal record: commit it, and update the live view."""
+        kind = str(record.get("type", "record"))
+        self.journal_record(kind, record)
+        if kind == "plan":
+            self._refresh_plan()
+            if not record.get("initial"):
+                self.replans.append(
+                    {"at": self._clock(), "cause": str(record.get("cause", "")),
+                     "plan_length": record.get("length")}
+                )
+                self._log("replan", f"replan: {record.get('cause', '')}")
+        elif kind == "action":
+            self.actions += 1
+            self._refresh_plan()
+            self._log("action", str(record.get("step", "")))
+        elif kind == "answer":
+            verdict = "" if record.get("plausible") is None else (
+                " (plausible)" if record.get("plausible") else " (not plausible)"
+            )
+            self._log("answer", f"{record.get('component')}: {record.get('value')}{verdict}")
+        elif kind == "safe_stop":
+            self.alerts.append(str(record.get("reason", "")))
+            self._log("alert", f"safe stop: {record.get('reason', '')}")
+        self.publish()
+
+    def _refresh_plan(self) -> None:
+        core = self.core
+        if core is not None:
+            self.plan_ahead = [str(step) for step in core.plan[core.position :]]
+
+    # ------------------------------------------------------------- running
+    async def _drive(self) -> None:
+        try:
+            outcome = await runner.run_session(self)
+        except asyncio.CancelledError:
+            raise
+        except Exception as error:  # a bug must end the session visibly, not hang it
+            log.exception("session %s failed", self.session_id)
+            await self._finish("failed", f"internal error: {type(error).__name__}", result=None)
+            return
+        status = "stopped" if self.control.stopped else outcome.status
+        reason = self.control.stop_reason if self.control.stopped else outcome.reason
+        await self._finish(status, reason, result=outcome.result)
+
+    async def _finish(
+        self, status: str, reason: str | None, *, result: Mapping[str, Any] | None
+    ) -> None:
+        if result is not None:
+            self.store.set_result(self.session_id, result)
+        self.status = status
+        self.end_reason = reason
+        self.store.set_status(self.session_id, status, end_reason=reason)
+        self._log("status", f"session {status}" + (f": {reason}" if reason else ""))
+        await self.backend.notify({"type": "ended", "status": status})
+        await self.backend.close()
+        self.manager.retire(self)
+        await self._broadcast()
+
+
+class SessionManager:
+    """The live sessions of this server process, by id and by pairing code."""
+
+    def __init__(self, store: Store, config: WebConfig) -> None:
+        self.store = store
+        self.config = config
+        self._live: dict[str, LiveSession] = {}
+        self._closing: set[asyncio.Future[None]] = set()
+        self.prepared_cache: dict[str, Any] = {}
+        self._result_env = Environment(autoescape=True)
+        self._result_template = self._result_env.from_string(
+            (TEMPLATE_DIR / "result_block.html").read_text(encoding="utf-8")
+        )
+
+    def create(
+        self,
+        *,
+        patient_id: int,
+        clinician_id: int | None,
+        task_name: str,
+        task_yaml: str,
+        language: str,
+    ) -> LiveSession:
+        code = self._unused_code()
+        session_id = self.store.create_session(
+            patient_id=patient_id,
+            clinician_id=clinician_id,
+            task_name=task_name,
+            task_yaml=task_yaml,
+            language=language,
+            pairing_code_hash=auth.token_digest(code),
+            pairing_expires_at=utcnow() + timedelta(seconds=self.config.pairing_code_ttl_s),
+        )
+        live = LiveSession(
+            self,
+            session_id=session_id,
+            task_name=task_name,
+            task_yaml=task_yaml,
+            language=language,
+            pairing_code=code,
+        )
+        self._live[session_id] = live
+        return live
+
+    def _unused_code(self) -> str:
+        while True:
+            code = auth.new_pairing_code()
+            if self.store.session_for_pairing_code(auth.token_digest(code)) is None:
+                return code
+
+    def get(self, session_id: str) -> LiveSession | None:
+        return self._live.get(session_id)
+
+    def pair(self, code: str) -> LiveSession | None:
+        """Consume a pairing code; the session's new tablet token is on the result."""
+        digest = auth.token_digest(code)
+        session_id = self.store.session_for_pairing_code(digest)
+        live = self._live.get(session_id) if session_id else None
+        if live is None or session_id is None:
+            return None
+        token = auth.new_token()
+        if not self.store.pair(session_id, digest, auth.token_digest(token)):
+            return None
+        live.pairing_code = None
+        live.tablet_token = token
+        live._log("tablet", "tablet paired")
+        live.publish()
+        return live
+
+    def renew_pairing(self, live: LiveSession) -> str:
+        code = self._unused_code()
+        self.store.renew_pairing(
+            live.session_id,
+            auth.token_digest(code),
+            utcnow() + timedelta(seconds=self.config.pairing_code_ttl_s),
+        )
+        live.pairing_code = code
+        live.tablet_token = None
+        live._log("tablet", "new pairing code issued; the previous tablet is disconnected")
+        socket = live._tablet_socket
+        if socket is not None:
+            live.backend.detach(socket)
+            self._closing.add(asyncio.ensure_future(socket.close(code=4401)))
+            for task in [t for t in self._closing if t.done()]:
+                self._closing.discard(task)
+        live.publish()
+        return code
+
+    def retire(self, live: LiveSession) -> None:
+        self._live.pop(live.session_id, None)
+
+    async def watch(self, session_id: str, websocket: WebSocket) -> None:
+        live = self._live.get(session_id)
+        if live is not None:
+            await live.watch(websocket)
+            return
+        try:
+            await websocket.send_json({"type": "state", "state": self.snapshot(session_id)})
+            await websocket.close()
+        except Exception:
+            pass
+
+    def snapshot(self, session_id: str) -> dict[str, Any]:
+        live = self._live.get(session_id)
+        if live is not None:
+            return live.snapshot()
+        view = self.store.session_view(session_id)
+        journal = self.store.journal(session_id, kinds=["plan"])
+        replans = [
+            {"at": entry.at.strftime("%H:%M:%S"), "cause": entry.payload.get("cause", ""),
+             "plan_length": entry.payload.get("length")}
+            for entry in journal[1:]
+        ]
+        return {
+            "session_id": session_id,
+            "status": view.status if view else "unknown",
+            "end_reason": view.end_reason if view else None,
+            "pairing_code": None,
+            "paired": False,
+            "tablet_connected": False,
+            "component": "",
+            "act": "",
+            "text": "",
+            "actions": len(self.store.journal(session_id, kinds=["action"])),
+            "replans": replans,
+            "plan_ahead": [],
+            "timeline": [],
+            "alerts": [],
+            "result_html": self.result_html(session_id),
+        }
+
+    def result_items(self, session_id: str) -> list[dict[str, Any]]:
+        """Per item: the last answer, its points, the attempts and the channel."""
+        view = self.store.session_view(session_id)
+        points: Mapping[str, Any] = {}
+        if view is not None and view.result is not None:
+            points = view.result.get("items", {}) or {}
+        items: dict[str, dict[str, Any]] = {}
+        for answer in self.store.answers(session_id):
+            item = items.setdefault(
+                answer.component,
+                {"component": answer.component, "value": None, "attempts": 0,
+                 "modality": "", "points": points.get(answer.component)},
+            )
+            item["attempts"] = max(item["attempts"], answer.attempt)
+            if answer.value is not None:
+                item["value"] = answer.value
+                item["modality"] = answer.modality
+        return list(items.values())
+
+    def result_html(self, session_id: str) -> str:
+        view = self.store.session_view(session_id)
+        return self._result_template.render(
+            result=view.result if view else None, items=self.result_items(session_id)
+        )
+
+    async def shutdown(self) -> None:
+        """Server stopping: live sessions end as interrupted, answers already stored."""
+        for live in list(self._live.values()):
+            if live._task is not None:
+                live._task.cancel()
+                with contextlib.suppress(asyncio.CancelledError, Exception):
+                    await live._task
+            with contextlib.suppress(Exception):
+                await live._finish("interrupted", "the server was shut down", result=None)
+
+
+def _describe_percept(percept: Percept) -> str:
+    data = percept.to_dict()
+    data.pop("type", None)
+    details = ", ".join(f"{k}={v}" for k, v in data.items() if v not in (None, "", ()))
+    return percept.kind + (f" ({details})" if details else "")

@@ -1,0 +1,237 @@
+"""Runs one web session through the real-time executor (``hriplan.execution``).
+
+The executor's journal is teed: every record goes to the session's JSON-lines
+file (fsynced, as everywhere) *and* to the database, and updates the console's
+live view. Pausing holds the next command until the clinician resumes (the
+command in progress finishes first); stopping makes every further send fail,
+so the driver ends the session with its safe stop.
+"""
+
+from __future__ import annotations
+
+import asyncio
+import hashlib
+import os
+import time
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+from hriplan.errors import RobotError
+from hriplan.execution.journal import Journal
+from hriplan.robots.base import Command, Percept, RobotBackend, SessionInfo
+
+if TYPE_CHECKING:
+    from hriplan.web.live import LiveSession
+
+PLANNER_TIMEOUT_S = 5.0
+
+#: Executor outcome → the status the console shows.
+STATUS_OF_OUTCOME: Mapping[str, str] = {
+    "completed": "finished",
+    "completed_supervisor": "supervisor",
+    "handed_over": "supervisor",
+}
+
+
+class SessionControl:
+    """Pause / resume / stop of one session, awaited by ``ControlledBackend.send``."""
+
+    def __init__(self) -> None:
+        self._running = asyncio.Event()
+        self._running.set()
+        self.stopped = False
+        self.stop_reason: str | None = None
+
+    def pause(self) -> None:
+        self._running.clear()
+
+    def resume(self) -> None:
+        self._running.set()
+
+    def stop(self, reason: str) -> None:
+        self.stopped = True
+        self.stop_reason = reason
+        self._running.set()
+
+    async def wait_running(self) -> None:
+        await self._running.wait()
+
+
+class ControlledBackend:
+    """A ``RobotBackend`` wrapper that honours the clinician's pause and stop."""
+
+    def __init__(self, inner: RobotBackend, control: SessionControl) -> None:
+        self.inner = inner
+        self.control = control
+        self.name = inner.name
+
+    async def connect(self, session: SessionInfo) -> None:
+        await self.inner.connect(session)
+
+    async def send(self, command: Command) -> None:
+        await self.control.wait_running()
+        if self.control.stopped:
+            raise RobotError(f"session stopped: {self.control.stop_reason}")
+        await self.inner.send(command)
+
+    async def receive(self) -> Percept:
+        return await self.inner.receive()
+
+    async def close(self) -> None:
+        await self.inner.close()
+
+
+class TeeJournal(Journal):
+    """The session's journal file, with each record also handed to the live session."""
+
+    def __init__(self, path: str | os.PathLike[str], live: LiveSession) -> None:
+        super().__init__(path)
+        self.live = live
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        super().write(record)
+        self.live.on_journal(record)
+
+
+@dataclass(frozen=True, slots=True)
+class Outcome:
+    """How a web session ended: status for the console, reason, and the scored result."""
+
+    status: str
+    reason: str | None
+    result: Mapping[str, Any] | None
+
+
+def _prepare_cached(manager_cache: dict[str, Any], path: str, lang: str) -> Any:
+    """Compile, ground and plan a task once per (text, language); sessions share it."""
+    from hriplan.execution.session import prepare
+
+    key = f"{path}|{lang}"
+    prepared = manager_cache.get(key)
+    if prepared is None:
+        prepared = prepare(path, lang)
+        manager_cache[key] = prepared
+    return prepared
+
+
+def task_file_for(live: LiveSession) -> str:
+    """The session's task text as a file (its name is the content's digest)."""
+    digest = hashlib.sha256(live.task_yaml.encode()).hexdigest()[:16]
+    folder = live.manager.config.data_dir / "tasks"
+    folder.mkdir(parents=True, exist_ok=True)
+    path = folder / f"{live.task_name}-{digest}.yaml"
+    if not path.exists():
+        path.write_text(live.task_yaml, encoding="utf-8")
+    return str(path)
+
+
+async def run_session(live: LiveSession) -> Outcome:
+    """Run ``live`` to its end with the real-time driver and the tablet as the robot."""
+    from hriplan.execution.drivers import run_realtime
+    from hriplan.execution.session import (
+        SessionOutcome,
+        default_limits,
+        end_record,
+        new_core,
+        score,
+        session_header,
+    )
+    from hriplan.planner.backends import get_planner
+
+    config = live.manager.config
+    path = task_file_for(live)
+    prepared = await asyncio.to_thread(
+        _prepare_cached, live.manager.prepared_cache, path, live.language
+    )
+    planner = get_planner("builtin")
+    limits = default_limits(prepared)
+    journal = TeeJournal(config.journal_dir / f"{live.session_id}.jsonl", live)
+    backend = ControlledBackend(live.backend, live.control)
+    started = time.perf_counter()
+    try:
+        await backend.connect(
+            SessionInfo(session_id=live.session_id, task=live.task_name, lang=live.language)
+        )
+        journal.write(
+            session_header(
+                prepared,
+                session_id=live.session_id,
+                seed=None,
+                planner=planner.name,
+                robot=backend.name,
+                errors=None,
+                limits=limits,
+                planner_timeout_s=PLANNER_TIMEOUT_S,
+            )
+        )
+        core = new_core(
+            prepared, planner, journal=journal, limits=limits, planner_timeout_s=PLANNER_TIMEOUT_S
+        )
+        live.core = core
+        drive = await run_realtime(core, backend)
+        scores = score(prepared, core.answers)
+        outcome = SessionOutcome(
+            session_id=live.session_id,
+            task=live.task_name,
+            seed=None,
+            finish=drive.finish,
+            stats=core.stats,
+            answers=list(core.answers),
+            executed=[str(step) for step in core.executed],
+            scores=scores,
+            drive=drive,
+            wall_seconds=time.perf_counter() - started,
+        )
+        journal.write(end_record(outcome))
+    finally:
+        journal.close()
+    result = result_of(outcome, prepared)
+    status = STATUS_OF_OUTCOME.get(drive.finish.outcome, "supervisor")
+    return Outcome(status=status, reason=drive.finish.reason, result=result)
+
+
+def result_of(outcome: Any, prepared: Any) -> dict[str, Any]:
+    """What the result page shows: total, band, points per item, and how the session ran."""
+    scores: Mapping[str, Any] = outcome.scores or {}
+    result: dict[str, Any] = {
+        "outcome": outcome.finish.outcome,
+        "reason": outcome.finish.reason,
+        "actions": outcome.stats.actions,
+        "replans": outcome.stats.replans,
+        "nominal_plan_length": prepared.nominal_length,
+        "scores": dict(scores),
+        "total": scores.get("total"),
+        "max_total": scores.get("max_total", scores.get("max")),
+        "band": _label(scores.get("band")),
+        "complete": scores.get("complete"),
+        "items": _item_points(scores.get("items")),
+    }
+    return result
+
+
+def _label(band: Any) -> str | None:
+    if band is None:
+        return None
+    if isinstance(band, Mapping):
+        for key in ("label", "name", "text"):
+            if key in band:
+                return str(band[key])
+    return str(band)
+
+
+def _item_points(items: Any) -> dict[str, Any]:
+    """Points per component from the scorer's ``items`` (a mapping or a list of records)."""
+    if isinstance(items, Mapping):
+        return {
+            str(key): (value.get("points") if isinstance(value, Mapping) else value)
+            for key, value in items.items()
+        }
+    points: dict[str, Any] = {}
+    if isinstance(items, list):
+        for item in items:
+            if isinstance(item, Mapping):
+                key = item.get("component") or item.get("id") or item.get("item")
+                if key is not None:
+                    points[str(key)] = item.get("points", item.get("score"))
+    return points

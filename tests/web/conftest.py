@@ -1,0 +1,102 @@
+"""Fixtures of the web tests: a real server on 127.0.0.1 and a headless Chromium."""
+
+from __future__ import annotations
+
+import shutil
+import socket
+import threading
+import time
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+CHROMIUM = shutil.which("chromium") or "/usr/bin/chromium"
+CHROMIUM_ARGS = [
+    "--headless",
+    "--no-sandbox",
+    "--disable-gpu",
+    "--disable-quic",
+    "--no-first-run",
+    "--disable-background-networking",
+    "--disable-component-update",
+    "--disable-sync",
+]
+CLINICIAN = ("dr-test", "a long test password")
+
+
+def free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port: int = sock.getsockname()[1]
+        return port
+
+
+@dataclass
+class RunningServer:
+    base_url: str
+    app: Any
+    config: Any
+    server: Any
+    thread: threading.Thread
+
+    @property
+    def store(self) -> Any:
+        return self.app.state.store
+
+    def stop(self) -> None:
+        self.server.should_exit = True
+        self.thread.join(timeout=15)
+
+
+def start_server(data_dir: Path, **config: Any) -> RunningServer:
+    """Run the app with uvicorn in a thread until it accepts connections."""
+    uvicorn = pytest.importorskip("uvicorn")
+    from hriplan.web import auth
+    from hriplan.web.app import build_app
+    from hriplan.web.config import WebConfig
+
+    web_config = WebConfig(data_dir=data_dir, **config)
+    app = build_app(web_config)
+    store = app.state.store
+    if store.clinician_by_name(CLINICIAN[0]) is None:
+        store.add_clinician(CLINICIAN[0], auth.hash_password(CLINICIAN[1]), is_admin=True)
+    port = free_port()
+    server = uvicorn.Server(
+        uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning", lifespan="on")
+    )
+    thread = threading.Thread(target=server.run, daemon=True)
+    thread.start()
+    deadline = time.monotonic() + 20
+    while not server.started:
+        if time.monotonic() > deadline or not thread.is_alive():
+            raise RuntimeError("the test server did not start")
+        time.sleep(0.02)
+    return RunningServer(f"http://127.0.0.1:{port}", app, web_config, server, thread)
+
+
+@pytest.fixture
+def web_server(tmp_path: Path) -> Iterator[RunningServer]:
+    pytest.importorskip("fastapi")
+    running = start_server(
+        tmp_path / "data", listen_timeout_s=1.5, speech_timeout_cap_s=0.15, seed=7
+    )
+    try:
+        yield running
+    finally:
+        running.stop()
+
+
+@pytest.fixture(scope="session")
+def browser() -> Iterator[Any]:
+    sync_api = pytest.importorskip("playwright.sync_api")
+    if not Path(CHROMIUM).exists():
+        pytest.skip("Debian's chromium is not installed (apt-get install chromium)")
+    with sync_api.sync_playwright() as playwright:
+        launched = playwright.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        try:
+            yield launched
+        finally:
+            launched.close()

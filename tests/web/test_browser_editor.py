@@ -1,0 +1,99 @@
+"""The task editor in a real browser: an error lands next to its field, the fixed file
+previews as dialogue, is saved as a new task, and plays on the tablet to a score."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from . import browser_steps as steps
+from .conftest import RunningServer
+
+MOOD_TASK = """\
+title: Mood check
+languages: [en]
+components:
+  - id: intro
+    acts:
+      - say: Hello, I will ask you two short questions.
+  - id: sleep
+    acts:
+      - ask: Did you sleep well last night?
+        answer:
+          type: option
+          options:
+            - {id: "yes", text: "Yes", points: 1}
+            - {id: "no", text: "No", points: 0}
+  - id: appetite
+    acts:
+      - ask: Do you enjoy your meals?
+        answer:
+          type: option
+          options:
+            - {id: "yes", text: "Yes", points: 1}
+            - {id: "no", text: "No", points: 0}
+  - id: farewell
+    acts:
+      - say: Thank you, we are done.
+scoring:
+  method: sum
+  max: 2
+"""
+BROKEN_TASK = MOOD_TASK.replace("          type: option\n", "          tpye: option\n", 1)
+
+
+def test_editor_error_next_to_field_then_fixed_task_plays(
+    web_server: RunningServer, browser: Any, tmp_path: Path
+) -> None:
+    base = web_server.base_url
+    context = browser.new_context(viewport={"width": 1280, "height": 900})
+    console = context.new_page()
+    steps.sign_in(console, base)
+    upload = tmp_path / "mood.yaml"
+    upload.write_text(BROKEN_TASK, encoding="utf-8")
+    console.goto(base + "/editor")
+    console.set_input_files("#upload-file", str(upload))
+    console.click("#upload-button")
+    console.wait_for_selector(".field-issue")
+    issue = console.locator(".field-issue").first
+    broken_line = BROKEN_TASK.splitlines().index("          tpye: option") + 1
+    assert issue.get_attribute("data-line") == str(broken_line)
+    assert "components[1].acts[0].answer.tpye" in (issue.text_content() or "")
+    # The message sits in the same row as the wrong line.
+    row_text = console.locator(f".field-issue[data-line='{broken_line}']").locator(
+        "xpath=ancestor::tr"
+    ).text_content()
+    assert row_text is not None and "tpye: option" in row_text
+    steps.screenshot(console, tmp_path / "screens", "editor-error")
+
+    console.fill("#yaml", MOOD_TASK)
+    console.wait_for_function(
+        "document.getElementById('check-state').textContent === 'no problems'"
+    )
+    console.wait_for_selector("#dialogue li")
+    dialogue = console.text_content("#dialogue") or ""
+    assert "Did you sleep well last night?" in dialogue
+    assert "Do you enjoy your meals?" in dialogue
+    console.fill("#save-name", "mood-check")
+    console.click("#save")
+    console.wait_for_function(
+        "document.getElementById('save-result').textContent.startsWith('saved as')"
+    )
+    assert web_server.store.task_yaml("mood-check") == MOOD_TASK
+    steps.screenshot(console, tmp_path / "screens", "editor-fixed")
+
+    console.goto(base + "/console")
+    steps.register_patient(console, "P-ED1")
+    session_id, code = steps.create_session(console, "P-ED1", "mood-check")
+    tablet = browser.new_context(viewport={"width": 800, "height": 1280}).new_page()
+    steps.pair_tablet(tablet, base, code)
+    steps.start(console)
+    answers = {"Did you sleep well last night?": "yes", "Do you enjoy your meals?": "no"}
+    while steps.next_turn(tablet) == "listen":
+        question = (tablet.text_content("#act-text") or "").strip()
+        steps.tap(tablet, answers[question])
+    assert steps.wait_final(console) == "finished"
+    console.wait_for_selector("#score-total")
+    assert (console.text_content("#score-total") or "").strip().startswith("1")
+    stored = {a.component: a.value for a in web_server.store.answers(session_id)}
+    assert stored == {"sleep": "yes", "appetite": "no"}
