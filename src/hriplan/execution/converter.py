@@ -57,10 +57,11 @@ from hriplan.robots.base import (
 class Judgement:
     """An answer judged by the low level: its value, and whether it is plausible / correct."""
 
-    value: str | None
+    value: object
     plausible: bool
     correct: bool
     details: tuple[tuple[str, object], ...] = ()
+    points: float = 0.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,6 +77,8 @@ class ActScript:
     target: str = ""  # stage or pose a STAGE / POSE listen looks for
     listen_timeout_s: float = 15.0
     behavior: str | None = None  # behaviour run during the act
+    requires_plausible: bool = True
+    requires_correct: bool = False
     hint_behavior: str | None = None  # behaviour run when this act is said as a hint
 
     def text(self, lang: str, repetition: int) -> str:
@@ -154,6 +157,17 @@ class InteractionScript:
     judge: Judge = default_judge
     component_at: Mapping[int, str] = field(default_factory=dict)  # position → component
     silent_behaviors: frozenset[str] = frozenset({"ignore", "none"})
+
+
+def _as_required(act: ActScript, judged: Judgement) -> Judgement:
+    """What the plan may see of a judgement: an act that does not require a correct
+    (or plausible) answer treats every plausible (or received) one as good enough, so a
+    judge's opinion on something the flow does not check never causes a replan."""
+    plausible = judged.plausible if act.requires_plausible or act.requires_correct else True
+    correct = judged.correct if act.requires_correct else plausible
+    if plausible == judged.plausible and correct == judged.correct:
+        return judged
+    return Judgement(judged.value, plausible, correct, judged.details, judged.points)
 
 
 # ------------------------------------------------------------------ converter
@@ -399,9 +413,10 @@ class ScriptConverter:
                 if act is None:
                     ignored.append(f"{percept.kind} with no act to answer")
                     continue
-                judged = self.script.judge(act, percept, self.answers)
+                verdict = self.script.judge(act, percept, self.answers)
+                judged = _as_required(act, verdict)
                 record = self._record(
-                    act, percept, judged, state, changed=step.name != "receive-response"
+                    act, percept, verdict, state, changed=step.name != "receive-response"
                 )
                 answers.append(record)
                 self.answers.append(record)
@@ -486,7 +501,7 @@ class ScriptConverter:
     ) -> AnswerRecord:
         raw = percept.raw if isinstance(percept, AnswerGiven) else ""
         channel = percept.channel if isinstance(percept, AnswerGiven) else "sensor"
-        extra: list[tuple[str, object]] = list(judged.details)
+        extra: list[tuple[str, object]] = [*judged.details, ("points", judged.points)]
         if changed:
             extra.append(("changed", True))
         return AnswerRecord(

@@ -32,7 +32,7 @@ from typing import Any, Protocol
 from hriplan.execution.journal import JournalSink, NullJournal
 from hriplan.execution.replanning import PlanningEpisode, Replanner
 from hriplan.execution.world import Sensed, World
-from hriplan.planner.api import Plan, PlanStep
+from hriplan.planner.api import Plan, PlanResult, PlanStatus, PlanStep
 from hriplan.planner.task import State
 from hriplan.robots.base import Command, Percept
 
@@ -74,7 +74,7 @@ class AnswerRecord:
 
     component: str
     act: str
-    value: str | None
+    value: Any
     raw: str = ""
     plausible: bool | None = None
     correct: bool | None = None
@@ -160,6 +160,7 @@ class SessionCore:
         limits: Limits | None = None,
         journal: JournalSink | None = None,
         clock: Callable[[], float] = time.time,
+        initial_plan: Plan | None = None,
     ) -> None:
         self.world = world
         self.converter = converter
@@ -167,6 +168,7 @@ class SessionCore:
         self.limits = limits or Limits()
         self.journal: JournalSink = journal if journal is not None else NullJournal()
         self.clock = clock
+        self.initial_plan = initial_plan  # a plan from the initial state computed before
         self.state: State = world.initial_state
         self.plan: Plan = ()
         self.position = 0
@@ -279,7 +281,15 @@ class SessionCore:
                 return f"replan bound reached ({self.limits.max_replans})"
             if self._stalled > self.limits.max_stalled_replans:
                 return f"{self._stalled} replans in a row without progress"
-        episode = self.replanner.plan(self.state, cause)
+        if initial and self.initial_plan is not None:
+            episode = PlanningEpisode(
+                cause,
+                PlanResult(PlanStatus.SOLVED, self.initial_plan, planner="cache"),
+                0.0,
+                "cached",
+            )
+        else:
+            episode = self.replanner.plan(self.state, cause, self.plan)
         self.stats.planning.append(episode)
         result = episode.result
         plan = result.plan if result.solved and result.plan is not None else None
@@ -291,6 +301,7 @@ class SessionCore:
             "planning_s": round(episode.seconds, 6),
             "length": len(plan) if plan is not None else None,
             "planner": result.planner or self.replanner.name,
+            "method": episode.method,
             "at": self.clock(),
         }
         if plan is None:
@@ -298,7 +309,9 @@ class SessionCore:
             self.journal.write(record)
             detail = f": {result.message}" if result.message else ""
             return f"planner: {result.status.value} ({cause}){detail}"
-        invalid = self.world.check_plan(self.state, plan)
+        # A repaired plan was executed step by step on the ground task while it was built;
+        # a planner's plan (any back end) is checked here before a single step is sent.
+        invalid = None if episode.method == "repair" else self.world.check_plan(self.state, plan)
         if invalid is not None:
             self.stats.invalid_plans += 1
             record["invalid"] = invalid

@@ -10,6 +10,7 @@ cut short by a crash (SIGKILL): the replay checks the part that was written.
 
 from __future__ import annotations
 
+import datetime as dt
 import os
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -74,7 +75,14 @@ def replay_journal(path: str | os.PathLike[str], planner: Planner | None = None)
     planner_name = str(header.get("planner") or "builtin")
     if planner is None:
         planner = get_planner(planner_name if planner_name != "cmd" else "builtin")
-    prepared = prepare(str(header["task"]), str(header.get("lang") or "en"), planner)
+    today = dt.date.fromisoformat(header["today"]) if header.get("today") else None
+    prepared = prepare(
+        str(header["task"]),
+        str(header.get("lang") or "en"),
+        planner,
+        today=today,
+        place=header.get("place") or None,
+    )
     limits = Limits(**header["limits"]) if header.get("limits") else None
     memory = MemoryJournal()
     core = new_core(

@@ -9,6 +9,7 @@ run one session each, writing a journal and returning a ``SessionOutcome``.
 from __future__ import annotations
 
 import dataclasses
+import datetime as dt
 import time
 import uuid
 from collections.abc import Mapping, Sequence
@@ -30,11 +31,34 @@ from hriplan.execution.journal import JOURNAL_VERSION, JournalSink, NullJournal
 from hriplan.execution.replanning import Replanner
 from hriplan.execution.world import World, external_atoms
 from hriplan.model.compiler import CompiledTask, compile_task, normalize_texts
+from hriplan.model.interaction import CommunicativeAct
+from hriplan.model.judge import AnswerContext, judge_answer, target_words
 from hriplan.planner.api import Plan, Planner
 from hriplan.planner.backends import get_planner
 from hriplan.planner.grounding import ground
-from hriplan.robots.base import Expect, Option, Percept, RobotBackend, SessionInfo
-from hriplan.robots.sim import AnswerSpace, ErrorModel, SimulatedRobot
+from hriplan.robots.base import (
+    AnswerGiven,
+    Expect,
+    Option,
+    Percept,
+    PoseObserved,
+    RobotBackend,
+    SessionInfo,
+    StageDetected,
+)
+from hriplan.robots.sim import REQUIRED_DISTANCE_M, AnswerSpace, ErrorModel, SimulatedRobot
+
+#: Walking further than the line by more than this counts as an overshoot (m).
+DISTANCE_TOLERANCE_M = 0.25
+
+#: Where the simulated session takes place (ground truth of orientation-to-place items).
+DEFAULT_PLACE: Mapping[str, str] = {
+    "country": "Spain",
+    "region": "Andalusia",
+    "city": "Malaga",
+    "building": "Regional Hospital",
+    "floor": "second",
+}
 
 #: Listen timeout (s) for an act whose task file gives none.
 DEFAULT_LISTEN_TIMEOUT_S = 15.0
@@ -44,7 +68,7 @@ DEFAULT_LISTEN_TIMEOUT_S = 15.0
 
 
 def _expect_of(answer_type: str) -> Expect:
-    if answer_type == "detection":
+    if answer_type in {"detection", "motor", "drawing"}:
         return Expect.STAGE
     if answer_type == "pose":
         return Expect.POSE
@@ -81,6 +105,8 @@ def script_from_compiled(
             target=act.id,
             listen_timeout_s=timeout,
             behavior=act.behavior,
+            requires_plausible=act.requires_plausible,
+            requires_correct=act.requires_correct,
             hint_behavior=act.behavior if act.kind == "hint" else None,
         )
     behaviors = {
@@ -134,13 +160,22 @@ class PreparedTask:
     prepare_seconds: float
     nominal_plan: Plan = ()
     nominal_planning_s: float = 0.0
+    today: dt.date = field(default_factory=dt.date.today)
+    place: Mapping[str, str] = field(default_factory=dict)
 
     @property
     def nominal_length(self) -> int:
         return len(self.nominal_plan)
 
 
-def prepare(task: str, lang: str = "en", planner: Planner | None = None) -> PreparedTask:
+def prepare(
+    task: str,
+    lang: str = "en",
+    planner: Planner | None = None,
+    *,
+    today: dt.date | None = None,
+    place: Mapping[str, str] | None = None,
+) -> PreparedTask:
     """Compile ``task`` (shipped name or path), ground it, plan its nominal flow."""
     started = time.perf_counter()
     compiled = compile_task(task, lang)
@@ -157,14 +192,17 @@ def prepare(task: str, lang: str = "en", planner: Planner | None = None) -> Prep
         external_predicates=compiled.external_predicates,
         external_functions=compiled.external_functions,
     )
-    script = script_from_compiled(compiled, lang, _model_judge(compiled))
+    judge = ModelJudge(compiled, lang, today=today, place=place or DEFAULT_PLACE)
+    script = script_from_compiled(compiled, lang, judge)
     prepared = PreparedTask(
         name=str(task),
         lang=lang,
         compiled=compiled,
         world=world,
         script=script,
-        answer_spaces=_answer_spaces(compiled, lang),
+        answer_spaces=_answer_spaces(compiled, lang, judge.today, judge.place),
+        today=judge.today,
+        place=judge.place,
         prepare_seconds=time.perf_counter() - started,
     )
     replanner = Replanner(planner or get_planner("builtin"), world, domain, problem)
@@ -175,53 +213,194 @@ def prepare(task: str, lang: str = "en", planner: Planner | None = None) -> Prep
     return prepared
 
 
-def _model_judge(compiled: CompiledTask) -> Judge | None:
-    """The model's answer judge when the model provides one (``hriplan.model.judging``)."""
-    try:
-        from hriplan.model import judging  # type: ignore[attr-defined]
-    except ImportError:
-        return None
-    judge_answer = getattr(judging, "judge_answer", None)
-    if judge_answer is None:
-        return None
-    return _wrap_model_judge(compiled, judge_answer)
+class ModelJudge:
+    """Judges percepts with the model's ``judge_answer`` (one set of rules for every robot).
 
+    ``today`` and ``place`` are the ground truth of orientation questions; both are
+    written to the journal so that a replay judges exactly as the session did.
+    """
 
-def _wrap_model_judge(compiled: CompiledTask, judge_answer: Any) -> Judge:
-    def judge(act: ActScript, percept: Percept, history: Sequence[AnswerRecord]) -> Judgement:
-        base = default_judge(act, percept, history)
-        if act.expect is not Expect.ANSWER:
-            return base
-        raw = getattr(percept, "value", None)
-        if raw is None:
-            return base
-        context = {"answers": {r.act: r.value for r in history if r.value is not None}}
-        verdict = judge_answer(compiled.act(act.act), raw, context)
-        value = getattr(verdict, "value", raw)
-        return Judgement(
-            None if value is None else str(value),
-            bool(getattr(verdict, "plausible", base.plausible)),
-            bool(getattr(verdict, "correct", base.correct)),
+    def __init__(
+        self,
+        compiled: CompiledTask,
+        lang: str,
+        *,
+        today: dt.date | None = None,
+        place: Mapping[str, str] | None = None,
+    ) -> None:
+        self.compiled = compiled
+        self.lang = lang
+        self.today = today or dt.date.today()
+        self.place = dict(place or {})
+        self._targets = {
+            act.qualified_id: target_words(act.answer, lang)
+            for act in compiled.interaction.all_acts()
+            if act.answer is not None
+            and act.answer.correct is not None
+            and act.answer.correct.words is not None
+        }
+
+    def __call__(
+        self, act: ActScript, percept: Percept, history: Sequence[AnswerRecord]
+    ) -> Judgement:
+        model_act = self.compiled.act(act.act)
+        raw = self._raw(model_act, percept)
+        previous = {
+            self.compiled.act(r.act).qualified_id: r.value for r in history if r.value is not None
+        }
+        context = AnswerContext(
+            today=self.today,
+            place=self.place,
+            lang=self.lang,
+            previous=previous,
+            targets=self._targets,
+            attempt=1 + sum(1 for r in history if r.act == act.act),
         )
+        verdict = judge_answer(model_act, raw, context)
+        details: tuple[tuple[str, object], ...] = (("detail", verdict.detail),)
+        if isinstance(percept, PoseObserved):
+            details += (("wrong_arms", list(percept.wrong_arms)),)
+        if isinstance(percept, StageDetected):
+            details += (("elapsed_s", percept.elapsed_s),)
+        return Judgement(verdict.value, verdict.plausible, verdict.correct, details, verdict.points)
 
-    return judge
+    @staticmethod
+    def _raw(act: CommunicativeAct, percept: Percept) -> object:
+        """The percept in the form the model's judge reads."""
+        if isinstance(percept, StageDetected):
+            overshoot = percept.distance_m is not None and percept.distance_m > (
+                REQUIRED_DISTANCE_M + DISTANCE_TOLERANCE_M
+            )
+            return {
+                "detected": True,
+                "seconds": percept.elapsed_s,
+                "overshoot": overshoot,
+                "distance_m": percept.distance_m,
+            }
+        if isinstance(percept, PoseObserved):
+            pose = act.answer.pose if act.answer is not None else None
+            if pose is None:
+                return {"left": {}, "right": {}, "held_s": percept.hold_s}
+            off = pose.tolerance_deg + 10.0
+            observed: dict[str, object] = {}
+            for side in ("left", "right"):
+                target = getattr(pose, side).model_dump()
+                wrong = side in percept.wrong_arms or (
+                    not percept.correct and not percept.wrong_arms
+                )
+                observed[side] = {j: a + (off if wrong else 0.0) for j, a in target.items()}
+            # the robot's verdict says whether the pose was held long enough
+            observed["held_s"] = max(percept.hold_s, pose.hold_s) if percept.correct else 0.0
+            return observed
+        if isinstance(percept, AnswerGiven):
+            return percept.value
+        return None
 
 
-def _answer_spaces(compiled: CompiledTask, lang: str) -> dict[str, AnswerSpace]:
-    """What the simulated patient may say to open questions (from the model, if it says)."""
-    provider = getattr(compiled, "answer_space", None)
+_MONTH_NAMES = {
+    "en": "january february march april may june july august september october november december",
+    "es": "enero febrero marzo abril mayo junio julio agosto septiembre octubre noviembre "
+    "diciembre",
+}
+_WEEKDAY_NAMES = {
+    "en": "monday tuesday wednesday thursday friday saturday sunday",
+    "es": "lunes martes miércoles jueves viernes sábado domingo",
+}
+_SEASON_NAMES = {
+    "en": {"spring": "spring", "summer": "summer", "autumn": "autumn", "winter": "winter"},
+    "es": {"spring": "primavera", "summer": "verano", "autumn": "otoño", "winter": "invierno"},
+}
+
+
+def _answer_spaces(
+    compiled: CompiledTask, lang: str, today: dt.date, place: Mapping[str, str]
+) -> dict[str, AnswerSpace]:
+    """What the simulated patient may say to each open question: right answers (from the
+    same ground truth the judge uses), plausible wrong ones, and off-topic ones."""
     spaces: dict[str, AnswerSpace] = {}
-    if provider is None:
-        return spaces
+    chain: dict[str, float] = {}  # serial subtraction: the right value of each act
     for act in compiled.interaction.all_acts():
-        if act.answer is None or act.answer.options:
+        answer = act.answer
+        if answer is None or answer.options or act.kind == "hint":
             continue
-        space = provider(act, lang)
-        if space is not None:
+        correct_spec = answer.correct
+        right: list[str] = []
+        wrong: list[str] = []
+        kind = answer.type
+        months = _MONTH_NAMES.get(lang, _MONTH_NAMES["en"]).split()
+        weekdays = _WEEKDAY_NAMES.get(lang, _WEEKDAY_NAMES["en"]).split()
+        if correct_spec is not None and correct_spec.today is not None:
+            which = correct_spec.today
+            if which == "year":
+                right, wrong = [str(today.year)], [str(today.year - 3), str(today.year + 1)]
+            elif which == "month":
+                right = [months[today.month - 1]]
+                wrong = [months[(today.month + 4) % 12]]
+            elif which == "weekday":
+                right = [weekdays[today.weekday()]]
+                wrong = [weekdays[(today.weekday() + 3) % 7]]
+            elif which == "day_of_month":
+                right, wrong = [str(today.day)], [str(today.day % 28 + 1)]
+            else:
+                from hriplan.model.judge import season_of
+
+                names = _SEASON_NAMES.get(lang, _SEASON_NAMES["en"])
+                season = season_of(today)
+                right = [names[season]]
+                wrong = [name for key, name in names.items() if key != season][:1]
+        elif correct_spec is not None and correct_spec.place is not None:
+            value = place.get(correct_spec.place)
+            right = [value] if value else []
+            wrong = ["Atlantis"]
+        elif correct_spec is not None and correct_spec.previous_minus is not None:
+            base: float | None = correct_spec.start
+            if correct_spec.previous_act is not None:
+                key = correct_spec.previous_act
+                key = key if "." in key else f"{act.qualified_id.split('.')[0]}.{key}"
+                base = chain.get(key, base)
+            if base is not None:
+                value_now = base - correct_spec.previous_minus
+                chain[act.qualified_id] = value_now
+                right = [f"{value_now:g}"]
+                wrong = [f"{value_now - 1:g}"]
+        elif correct_spec is not None and correct_spec.words is not None:
+            targets = list(target_words(answer, lang))
+            right = [" ".join(targets)]
+            wrong = [" ".join(targets[:-1])] if len(targets) > 1 else ["tree"]
+        elif correct_spec is not None and correct_spec.recall_of is not None:
+            key = correct_spec.recall_of
+            key = key if "." in key else f"{act.qualified_id.split('.')[0]}.{key}"
+            source = next(
+                (a for a in compiled.interaction.all_acts() if a.qualified_id == key), None
+            )
+            targets = list(target_words(source.answer, lang)) if source is not None else []
+            right = [" ".join(targets)] if targets else []
+            wrong = [" ".join(targets[:1])] if targets else []
+        elif correct_spec is not None and correct_spec.any_of is not None:
+            values = correct_spec.any_of
+            listed = (
+                values if isinstance(values, list) else values.get(lang) or values.get("en", [])
+            )
+            right = [str(v) for v in listed]
+            wrong = ["something else"]
+        elif correct_spec is not None and correct_spec.reversed_word is not None:
+            word = correct_spec.reversed_word
+            target = word if isinstance(word, str) else word.get(lang) or word.get("en", "")
+            right, wrong = [" ".join(target[::-1])], [" ".join(target)]
+        elif correct_spec is not None and correct_spec.value is not None:
+            right, wrong = [str(correct_spec.value)], ["0"]
+        elif kind == "sentence":
+            right = ["The sun is shining today", "I like to walk in the park"]
+            wrong = ["Sun"]
+        elif kind == "yes_no":
+            right = ["yes", "no"]
+        elif kind in {"number", "year", "day_of_month"}:
+            right = ["3"]
+        else:
+            right = ["I think so"]
+        if right or wrong:
             spaces[act.name] = AnswerSpace(
-                correct=tuple(space.get("correct", ())),
-                plausible=tuple(space.get("plausible", ())),
-                implausible=tuple(space.get("implausible", ("banana",))),
+                correct=tuple(right), plausible=tuple(wrong), implausible=("banana split",)
             )
     return spaces
 
@@ -302,6 +481,8 @@ def session_header(
         "limits": dataclasses.asdict(limits),
         "planner_timeout_s": planner_timeout_s,
         "nominal_plan_length": prepared.nominal_length,
+        "today": prepared.today.isoformat(),
+        "place": dict(prepared.place),
         "started_at": time.time(),
     }
 
