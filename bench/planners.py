@@ -1,0 +1,265 @@
+"""Built-in planner vs ENHSP vs Kairos, side by side, on the catalogue, the IPC set, the HRI tasks.
+
+    .venv/bin/python bench/planners.py [--sets catalogue,ipc,hri] [--planners builtin,enhsp,kairos]
+                                       [--timeout 60] [--only SUBSTRING]
+
+Per problem and planner: status, plan length, time, and the time ratio against the built-in
+planner (peer / builtin: above 1 means the built-in one is faster). Every returned plan is
+checked by hriplan's validator. Metric-FF's times and plan lengths on this machine (from the
+IPC set's README) are printed as a reference column. Writes bench/results/planners.md and .csv.
+
+Times: builtin is in-process parse + ground + search (the median of 3 runs when a run takes
+under a second); ENHSP and Kairos are conversion + the engine through unified-planning (ENHSP
+includes its JVM start; the one-time import of unified-planning is excluded). For HRI tasks
+"parse" is the task compilation (YAML -> PDDL problem) plus parsing the general domain.
+"""
+
+from __future__ import annotations
+
+import argparse
+import re
+import statistics
+import sys
+import time
+import warnings
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+from _common import (
+    CATALOGUE_DIR,
+    HRI_TASKS,
+    IPC_DIR,
+    RESULTS,
+    machine_header,
+    markdown_table,
+    seconds,
+    write_csv,
+)
+from hriplan.pddl import load_domain, load_problem
+from hriplan.pddl.model import Domain, Problem
+from hriplan.planner.api import PlanResult, PlanStatus
+from hriplan.planner.backends import get_planner
+from hriplan.planner.validate import validate_plan
+
+Loader = Callable[[], tuple[Domain, Problem]]
+
+
+@dataclass(frozen=True)
+class BenchProblem:
+    set_name: str
+    name: str
+    load: Loader
+    reference: str = ""  # Metric-FF's time and plan length, when known
+    expected_solvable: bool | None = None
+
+
+@dataclass(frozen=True)
+class Run:
+    status: PlanStatus
+    length: int | None
+    seconds: float
+    valid: bool | None
+    message: str = ""
+
+
+def _files(domain: Path, problem: Path) -> Loader:
+    def load() -> tuple[Domain, Problem]:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            parsed = load_domain(domain)
+            return parsed, load_problem(problem, parsed)
+
+    return load
+
+
+def catalogue_problems() -> Iterator[BenchProblem]:
+    sys.path.insert(0, str(CATALOGUE_DIR.parent))
+    from catalogue import load_catalogue
+
+    for entry in load_catalogue():
+        yield BenchProblem("catalogue", entry.name, _files(entry.domain, entry.problem),
+                           expected_solvable=entry.solvable)
+
+
+def metric_ff_reference() -> dict[str, str]:
+    """instance -> "0.01 s / 34" from the IPC README's table."""
+    readme = IPC_DIR / "README.md"
+    table: dict[str, str] = {}
+    if readme.is_file():
+        for line in readme.read_text().splitlines():
+            match = re.match(r"\|\s*([\w-]+/p\d+)\s*\|\s*([\d.]+ s)\s*\|\s*(\d+)\s*\|", line)
+            if match:
+                table[match[1]] = f"{match[2]} / {match[3]}"
+    return table
+
+
+def ipc_problems() -> Iterator[BenchProblem]:
+    if not IPC_DIR.is_dir():
+        print(f"skipping the IPC set: {IPC_DIR} is absent", file=sys.stderr)
+        return
+    reference = metric_ff_reference()
+    for folder in sorted(p for p in IPC_DIR.iterdir() if p.is_dir()):
+        for problem in sorted(folder.glob("p*.pddl")):
+            name = f"{folder.name}/{problem.stem}"
+            yield BenchProblem("ipc", name, _files(folder / "domain.pddl", problem),
+                               reference=reference.get(name, ""), expected_solvable=True)
+
+
+def hri_problems() -> Iterator[BenchProblem]:
+    try:
+        from hriplan.model import compile_task
+    except ImportError:
+        print("skipping the HRI tasks: hriplan.model.compile_task is missing", file=sys.stderr)
+        return
+    reference = {"barthel": "0.08 s (paper)", "mmse": "0.18 s (paper)",
+                 "getupgo": "0.01 s (paper)", "rehab": "0.01 s (paper)"}
+    for task in HRI_TASKS:
+        try:
+            compile_task(task)
+        except Exception as error:  # a task not shipped yet
+            print(f"skipping HRI task {task}: {error}".splitlines()[0], file=sys.stderr)
+            continue
+
+        def load(task: str = task) -> tuple[Domain, Problem]:
+            compiled = compile_task(task)
+            return compiled.domain, compiled.problem
+
+        yield BenchProblem("hri", task, load, reference=reference.get(task, ""),
+                           expected_solvable=True)
+
+
+def run_builtin(problem: BenchProblem, timeout: float) -> Run:
+    """In-process parse + ground + search; median of 3 when a run is under a second."""
+    durations: list[float] = []
+    result: PlanResult | None = None
+    domain: Domain | None = None
+    task: Problem | None = None
+    for attempt in range(3):
+        started = time.perf_counter()
+        domain, task = problem.load()
+        result = get_planner("builtin").solve(domain, task, timeout=timeout)
+        durations.append(time.perf_counter() - started)
+        if attempt == 0 and durations[0] >= 1.0:
+            break
+    assert result is not None and domain is not None and task is not None
+    return _run(result, statistics.median(durations), domain, task)
+
+
+def run_peer(name: str, problem: BenchProblem, timeout: float) -> Run:
+    domain, task = problem.load()
+    started = time.perf_counter()
+    result = get_planner(name).solve(domain, task, timeout=timeout)
+    elapsed = time.perf_counter() - started - result.stats.times.get("load", 0.0)
+    return _run(result, elapsed, domain, task)
+
+
+def _run(result: PlanResult, elapsed: float, domain: Domain, problem: Problem) -> Run:
+    valid = None
+    if result.plan is not None:
+        valid = validate_plan(domain, problem, result.plan).valid
+    length = len(result.plan) if result.plan is not None else None
+    return Run(result.status, length, elapsed, valid, result.message.splitlines()[0][:80]
+               if result.message else "")
+
+
+def cell(run: Run | None, base: Run | None) -> list[str]:
+    if run is None:
+        return ["–", "–", "–"]
+    status = run.status.value
+    if run.valid is False:
+        status += " **INVALID PLAN**"
+    length = str(run.length) if run.length is not None else "–"
+    if base is None or base is run:
+        return [f"{status} / {length}", seconds(run.seconds)]
+    ratio = "–"
+    decided = (PlanStatus.SOLVED, PlanStatus.UNSOLVABLE)
+    if run.status is base.status and run.status in decided:
+        ratio = f"{run.seconds / max(base.seconds, 1e-9):.1f}x"
+    return [f"{status} / {length}", seconds(run.seconds), ratio]
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--sets", default="catalogue,ipc,hri")
+    parser.add_argument("--planners", default="builtin,enhsp,kairos")
+    parser.add_argument("--timeout", type=float, default=60.0)
+    parser.add_argument("--only", default="", help="only problems whose name contains this")
+    parser.add_argument("--output", type=Path, default=RESULTS / "planners")
+    args = parser.parse_args()
+    planners = [p.strip() for p in args.planners.split(",") if p.strip()]
+    sources = {"catalogue": catalogue_problems, "ipc": ipc_problems, "hri": hri_problems}
+    problems = [p for s in args.sets.split(",") for p in sources[s.strip()]()
+                if args.only in p.name]
+    # Import unified-planning once, outside every timing.
+    if any(p != "builtin" for p in planners):
+        from hriplan.planner.backends.unified import _environment
+
+        _environment()
+
+    rows: list[list[str]] = []
+    csv_rows: list[list[object]] = []
+    for problem in problems:
+        runs: dict[str, Run] = {}
+        for planner in planners:
+            runner = run_builtin if planner == "builtin" else (
+                lambda p, t, planner=planner: run_peer(planner, p, t))
+            try:
+                runs[planner] = runner(problem, args.timeout)
+            except Exception as error:  # a crash is a result to report, not to hide
+                runs[planner] = Run(PlanStatus.ERROR, None, 0.0, None, repr(error)[:80])
+            run = runs[planner]
+            print(f"{problem.set_name:9} {problem.name:34} {planner:8} {run.status.value:11} "
+                  f"{run.length if run.length is not None else '-':>5} {seconds(run.seconds):>10}"
+                  f"  {run.message}", file=sys.stderr, flush=True)
+            csv_rows.append([problem.set_name, problem.name, planner, run.status.value,
+                             run.length if run.length is not None else "",
+                             f"{run.seconds:.6f}", "" if run.valid is None else run.valid,
+                             problem.reference, run.message])
+        base = runs.get("builtin")
+        row = [problem.set_name, problem.name, problem.reference or "–"]
+        for planner in planners:
+            row += cell(runs.get(planner), base)
+        rows.append(row)
+
+    header = ["set", "problem", "Metric-FF ref. (time / length)"]
+    for planner in planners:
+        header += [f"{planner} status / length", f"{planner} time"]
+        if planner != "builtin" and "builtin" in planners:
+            header.append(f"{planner} / builtin")
+    command = "python bench/planners.py " + " ".join(sys.argv[1:])
+    lines = machine_header("Planners side by side", command.strip())
+    lines += [
+        f"Timeout {args.timeout:g} s per run. Ratio = planner time / builtin time (> 1: builtin",
+        "is faster). builtin: in-process parse + ground + search, median of 3 runs when under",
+        "1 s. ENHSP, Kairos: model conversion + engine via unified-planning (ENHSP includes",
+        "starting its JVM, about 0.5 s). Metric-FF reference: whole process, from the IPC",
+        "set's README (IPC rows) or the paper's Table 4 (HRI rows; different machine).",
+        "Every returned plan was checked by hriplan's validator (an invalid one is flagged).",
+        "Ratios compare runs that ended the same way (both solved or both unsolvable).",
+        "",
+    ]
+    lines += markdown_table(header, rows)
+    expected = {(p.set_name, p.name): p.expected_solvable for p in problems}
+
+    def as_expected(row: list[object]) -> bool:
+        want = expected[(str(row[0]), str(row[1]))]
+        return row[3] == ("solved" if want else "unsolvable") and row[6] is not False
+
+    summary = []
+    for planner in planners:
+        mine = [r for r in csv_rows if r[2] == planner]
+        summary.append(f"{planner} {sum(map(as_expected, mine))}/{len(mine)}")
+    lines += ["", "Ended as expected (solved with a valid plan / proved unsolvable): "
+              + ", ".join(summary)]
+    args.output.parent.mkdir(parents=True, exist_ok=True)
+    args.output.with_suffix(".md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_csv(args.output.with_suffix(".csv"),
+              ["set", "problem", "planner", "status", "plan_length", "seconds", "valid",
+               "metric_ff_reference", "message"], csv_rows)
+    print(f"wrote {args.output.with_suffix('.md')} and .csv", file=sys.stderr)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
