@@ -439,15 +439,15 @@ def build_app(config: WebConfig) -> FastAPI:
     async def console_socket(websocket: WebSocket, session_id: str) -> None:
         browser = signer.load(websocket.cookies.get(auth.SESSION_COOKIE))
         if not _same_origin(websocket.headers.get("origin"), websocket.headers.get("host")):
-            await websocket.close(code=4403)
+            await refuse(websocket, 4403)
             return
         if browser is None or browser.clinician_id is None or store.clinician_by_id(
             browser.clinician_id
         ) is None:
-            await websocket.close(code=4401)
+            await refuse(websocket, 4401)
             return
         if store.session_view(session_id) is None:
-            await websocket.close(code=4404)
+            await refuse(websocket, 4404)
             return
         await websocket.accept()
         await manager.watch(session_id, websocket)
@@ -495,15 +495,15 @@ def build_app(config: WebConfig) -> FastAPI:
     @app.websocket("/ws/tablet")
     async def tablet_socket(websocket: WebSocket) -> None:
         if not _same_origin(websocket.headers.get("origin"), websocket.headers.get("host")):
-            await websocket.close(code=4403)
+            await refuse(websocket, 4403)
             return
         session_id = tablet_session_id(dict(websocket.cookies))
         if session_id is None:
-            await websocket.close(code=4401)
+            await refuse(websocket, 4401)
             return
         live = manager.get(session_id)
         if live is None:
-            await websocket.close(code=4401)
+            await refuse(websocket, 4401)
             return
         await websocket.accept()
         with contextlib.suppress(WebSocketDisconnect):
@@ -588,6 +588,12 @@ def build_app(config: WebConfig) -> FastAPI:
     app.state.pairing_ttl = timedelta(seconds=config.pairing_code_ttl_s)
     app.state.started_at = utcnow()
     return app
+
+
+async def refuse(websocket: WebSocket, code: int) -> None:
+    """Close a WebSocket with an application code the page can act on (4401: not paired)."""
+    await websocket.accept()
+    await websocket.close(code=code)
 
 
 def _check_origin(origin: str | None, host: str | None) -> None:

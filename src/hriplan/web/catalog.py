@@ -122,8 +122,12 @@ def suggest_name(store: Store, base: str) -> str:
 
 
 def _issue_of(error: HriplanError) -> Issue:
+    path = getattr(error, "yaml_path", None)
+    message = error.message
+    if path and message.startswith(f"{path}: "):
+        message = message[len(path) + 2 :]
     return Issue(
-        message=error.message,
+        message=message,
         yaml_path=getattr(error, "yaml_path", None),
         line=error.line,
         column=error.column,

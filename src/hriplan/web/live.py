@@ -298,6 +298,9 @@ class LiveSession:
             self._log("command", "options: " + " | ".join(o.text for o in command.options))
         elif isinstance(command, RunBehavior):
             self._log("command", f"behaviour {command.name}")
+            if command.name == "call_supervisor":
+                self.alerts.append("the session asks for the clinician")
+                self._log("alert", "the session asks for the clinician")
         elif isinstance(command, CallSupervisor):
             self.alerts.append(command.message or command.reason)
             self._log("alert", f"supervisor called: {command.message or command.reason}")

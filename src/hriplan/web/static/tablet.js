@@ -164,9 +164,13 @@
     });
   }
 
+  // Behaviours a tablet can carry out (by showing them); others fail, as the protocol says.
   const behaviorText = {
+    configure: "",
     call_patient: ui.call_patient,
     call_doctor: ui.call_doctor,
+    call_supervisor: ui.call_doctor,
+    request_charge: ui.wait_charge,
     wait_charge: ui.wait_charge,
     pause: ui.paused,
   };
@@ -177,8 +181,9 @@
       send({ type: "failed", command_id: command.id, reason: "the tablet cannot run behaviour " + command.name });
       return;
     }
-    actText.textContent = text;
-    speak(text, lang).then(function () { send({ type: "done", command_id: command.id }); });
+    // The behaviour's words were already spoken by the Say before it: only show them.
+    if (text) actText.textContent = text;
+    window.setTimeout(function () { send({ type: "done", command_id: command.id }); }, 300);
   }
 
   function handle(message) {

@@ -1,0 +1,177 @@
+"""End-to-end sessions in a real browser: the console starts a Barthel session, the
+tablet page plays the patient, the console shows the live state and the score."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from . import browser_steps as steps
+from .conftest import RunningServer
+
+pytest.importorskip("playwright")
+
+
+def barthel_choices() -> tuple[dict[str, str], int]:
+    """An answer for every Barthel item (cycling through the options) and its total."""
+    from hriplan.model.loading import load_task
+
+    task = load_task("barthel")
+    choices: dict[str, str] = {}
+    total = 0
+    for index, component in enumerate(task.components):
+        for act in component.acts:
+            if act.answer is not None and act.answer.options:
+                option = act.answer.options[index % len(act.answer.options)]
+                choices[component.id] = option.id
+                total += int(option.points)
+    return choices, int(total)
+
+
+@pytest.fixture
+def pages(browser: Any) -> Iterator[tuple[Any, Any]]:
+    console_context = browser.new_context(viewport={"width": 1280, "height": 900})
+    tablet_context = browser.new_context(viewport={"width": 820, "height": 1180})
+    try:
+        yield console_context.new_page(), tablet_context.new_page()
+    finally:
+        console_context.close()
+        tablet_context.close()
+
+
+def _open_session(server: RunningServer, console: Any, tablet: Any, patient: str) -> Any:
+    steps.sign_in(console, server.base_url)
+    steps.register_patient(console, patient)
+    session_id, code = steps.create_session(console, patient, "barthel")
+    steps.pair_tablet(tablet, server.base_url, code)
+    steps.start(console)
+    live = server.app.state.manager.get(session_id)
+    assert live is not None
+    return live
+
+
+def test_barthel_session_answered_on_the_tablet_is_scored_on_the_console(
+    web_server: RunningServer, pages: tuple[Any, Any], tmp_path: Path
+) -> None:
+    console, tablet = pages
+    choices, expected_total = barthel_choices()
+    assert len(choices) == 10
+    live = _open_session(web_server, console, tablet, "P-0001")
+    screens = tmp_path / "screens"
+    answered: dict[str, str] = {}
+    while steps.next_turn(tablet) == "listen":
+        component = live.component
+        shown = dict(steps.options_shown(tablet))
+        assert choices[component] in shown, (component, shown)
+        if not answered:
+            steps.screenshot(tablet, screens, "tablet-question")
+            steps.screenshot(console, screens, "console-live")
+        steps.tap(tablet, choices[component])
+        answered[component] = choices[component]
+    assert steps.wait_final(console) == "finished"
+    assert answered == choices
+    console.wait_for_selector("#score-total")
+    assert (console.text_content("#score-total") or "").split("/")[0].strip() == str(
+        expected_total
+    )
+    assert console.text_content("#score-band")
+    rows = console.locator("#answers tbody tr")
+    assert rows.count() == 10
+    steps.screenshot(console, screens, "console-result")
+    steps.screenshot(tablet, screens, "tablet-finished")
+    stored = {a.component: a.value for a in web_server.store.answers(live.session_id)}
+    assert stored == choices
+    console.goto(f"{web_server.base_url}/sessions/{live.session_id}/report")
+    assert str(expected_total) in (console.text_content("#score-total") or "")
+    assert "P-0001" in (console.text_content("main") or "")
+    steps.screenshot(console, screens, "report")
+    assert len(list(screens.glob("*.png"))) == 5
+
+
+def test_unanswered_item_is_repeated_after_a_replan(
+    web_server: RunningServer, pages: tuple[Any, Any], tmp_path: Path
+) -> None:
+    console, tablet = pages
+    live = _open_session(web_server, console, tablet, "P-0002")
+    assert steps.next_turn(tablet) == "listen"
+    first_component = live.component
+    first_question = tablet.text_content("#act-text")
+    # Say nothing: the page's no-answer timeout ends the listen.
+    tablet.wait_for_function("document.getElementById('listening').hidden", timeout=10_000)
+    assert steps.next_turn(tablet) == "listen"
+    assert live.component == first_component
+    repeated = tablet.text_content("#act-text")
+    assert repeated and repeated != first_question  # the phrasing for the repetition
+    assert live.replans, "no replan after the missing answer"
+    console.wait_for_function("document.querySelectorAll('#replans li').length > 0")
+    steps.screenshot(console, tmp_path / "screens", "console-replan")
+    steps.screenshot(tablet, tmp_path / "screens", "tablet-repeat")
+    value = steps.options_shown(tablet)[0][0]
+    steps.tap(tablet, value)
+    stored = web_server.store.answers(live.session_id)
+    attempts = [(a.component, a.value, a.attempt) for a in stored]
+    assert attempts[:2] == [(first_component, None, 1), (first_component, value, 2)]
+    console.click("#btn-stop")
+    assert steps.wait_final(console) == "stopped"
+
+
+def test_patient_absent_is_recovered(
+    web_server: RunningServer, pages: tuple[Any, Any], tmp_path: Path
+) -> None:
+    console, tablet = pages
+    live = _open_session(web_server, console, tablet, "P-0003")
+    assert steps.next_turn(tablet) == "listen"
+    component = live.component
+    console.click("#inject-absent")
+    # The robot's recovery: it calls the patient back, then asks the item again.
+    tablet.wait_for_function(
+        "document.getElementById('act-text').textContent.includes('come back')",
+        timeout=15_000,
+    )
+    steps.screenshot(tablet, tmp_path / "screens", "tablet-call-patient")
+    assert steps.next_turn(tablet) == "listen"
+    assert live.component == component
+    causes = " ".join(r["cause"] for r in live.replans)
+    assert "patient_absent" in causes or "person" in causes, causes
+    steps.tap(tablet, steps.options_shown(tablet)[0][0])
+    assert steps.next_turn(tablet) == "listen"
+    assert live.component != component  # the session went on to the next item
+    timeline = console.text_content("#timeline") or ""
+    assert "person_lost" in timeline
+    steps.screenshot(console, tmp_path / "screens", "console-recovery")
+    console.click("#btn-stop")
+    assert steps.wait_final(console) == "stopped"
+
+
+def test_second_tablet_without_the_code_sees_nothing(
+    web_server: RunningServer, browser: Any, pages: tuple[Any, Any]
+) -> None:
+    console, tablet = pages
+    live = _open_session(web_server, console, tablet, "P-0004")
+    assert steps.next_turn(tablet) == "listen"
+    question = tablet.text_content("#act-text") or ""
+    stranger = browser.new_context().new_page()
+    stranger.goto(web_server.base_url + "/tablet")
+    assert stranger.locator("#tablet").count() == 0
+    assert question not in (stranger.content())
+    close_code = stranger.evaluate(
+        """() => new Promise(resolve => {
+             const ws = new WebSocket('ws://' + location.host + '/ws/tablet');
+             ws.onmessage = () => resolve('message');
+             ws.onclose = (event) => resolve(event.code);
+           })"""
+    )
+    assert close_code == 4401
+    stranger.fill("#code", "000000")
+    stranger.click("#pair")
+    assert "not valid" in (stranger.text_content("main") or "")
+    assert stranger.locator("#tablet").count() == 0
+    # The console's pages need a clinician: the stranger is sent to sign in.
+    stranger.goto(f"{web_server.base_url}/sessions/{live.session_id}")
+    assert stranger.url.endswith("/login")
+    stranger.context.close()
+    console.click("#btn-stop")
+    assert steps.wait_final(console) == "stopped"
