@@ -72,14 +72,15 @@ def main() -> None:
     except typer.Abort:
         typer.echo("Aborted.", err=True)
         sys.exit(130)
-    except Exception as click_error:  # click usage errors carry their own exit code
-        import click
-
-        if isinstance(click_error, click.ClickException):
-            click_error.show()
-            sys.exit(click_error.exit_code)
+    except Exception as usage_error:
+        # Usage errors (unknown command, bad option) carry their own message and exit code;
+        # typer may vendor its own copy of click, so match on the interface, not the class.
+        show = getattr(usage_error, "show", None)
+        exit_code = getattr(usage_error, "exit_code", None)
+        if callable(show) and isinstance(exit_code, int):
+            show()
+            sys.exit(exit_code)
         raise
-
 
 if __name__ == "__main__":
     main()
