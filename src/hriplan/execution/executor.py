@@ -161,14 +161,17 @@ class SessionCore:
         journal: JournalSink | None = None,
         clock: Callable[[], float] = time.time,
         initial_plan: Plan | None = None,
+        plan_observer: Callable[[State, Plan, str], None] | None = None,
     ) -> None:
         self.world = world
         self.converter = converter
         self.replanner = replanner
         self.limits = limits or Limits()
         self.journal: JournalSink = journal if journal is not None else NullJournal()
+        self._journaling = not isinstance(self.journal, NullJournal)  # skip building records
         self.clock = clock
         self.initial_plan = initial_plan  # a plan from the initial state computed before
+        self.plan_observer = plan_observer  # told of every plan adopted, with its state
         self.state: State = world.initial_state
         self.plan: Plan = ()
         self.position = 0
@@ -198,19 +201,21 @@ class SessionCore:
         if step is None:
             return self._stop("advance() called with no step in progress")
         self._pending = None
-        self.journal.write(
-            {
-                "type": "percepts",
-                "action_index": self.stats.actions - 1,
-                "items": [p.to_dict() for p in percepts],
-                "at": self.clock(),
-            }
-        )
+        if self._journaling:
+            self.journal.write(
+                {
+                    "type": "percepts",
+                    "action_index": self.stats.actions - 1,
+                    "items": [p.to_dict() for p in percepts],
+                    "at": self.clock(),
+                }
+            )
         expected = self.world.apply(self.state, step)
         sensing = self.converter.sense(step, expected, percepts)
         for answer in sensing.answers:
             self.answers.append(answer)
-            self.journal.write({"type": "answer", **answer.to_dict(), "at": self.clock()})
+            if self._journaling:
+                self.journal.write({"type": "answer", **answer.to_dict(), "at": self.clock()})
         self.stats.ignored_percepts += len(sensing.ignored)
         sensed = self.world.overwrite(expected, sensing.sensed)
         self.state = sensed
@@ -260,15 +265,16 @@ class SessionCore:
         self.stats.actions += 1
         commands = self.converter.commands(step, self.state, self.next_command_id)
         self._pending = step
-        self.journal.write(
-            {
-                "type": "action",
-                "index": index,
-                "step": str(step),
-                "commands": [c.to_dict() for c in commands],
-                "at": self.clock(),
-            }
-        )
+        if self._journaling:
+            self.journal.write(
+                {
+                    "type": "action",
+                    "index": index,
+                    "step": str(step),
+                    "commands": [c.to_dict() for c in commands],
+                    "at": self.clock(),
+                }
+            )
         return Dispatch(index, step, commands)
 
     def _replan(self, cause: str) -> str | None:
@@ -321,6 +327,8 @@ class SessionCore:
             self.journal.write(record)
             return "planner returned an empty plan outside the goal"
         self.journal.write(record)
+        if self.plan_observer is not None:
+            self.plan_observer(self.state, plan, cause)
         self.plan = plan
         self.position = 0
         return None

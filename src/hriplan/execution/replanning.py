@@ -89,6 +89,15 @@ class PlanRepair:
         self.world = world
         self.max_depth = max_depth
         self.max_nodes = max_nodes
+        self._indexes: dict[Plan, _StartIndex] = {}
+
+    def _index_of(self, plan: Plan, ground_plan: Sequence[GroundAction]) -> _StartIndex:
+        cached = self._indexes.get(plan)
+        if cached is None:
+            if len(self._indexes) >= 64:
+                self._indexes.clear()
+            cached = self._indexes[plan] = _StartIndex(ground_plan)
+        return cached
 
     def repair(self, state: State, plan: Plan) -> Plan | None:
         task = self.world.task
@@ -96,7 +105,7 @@ class PlanRepair:
         if not plan or any(action is None for action in actions):
             return None
         ground_plan = [a for a in actions if a is not None]
-        index = _StartIndex(ground_plan)
+        index = self._index_of(plan, ground_plan)
         frontier: list[tuple[State, tuple[int, ...]]] = [(state, ())]
         seen = {state}
         nodes = 0

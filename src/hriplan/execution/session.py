@@ -12,7 +12,7 @@ import dataclasses
 import datetime as dt
 import time
 import uuid
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -36,6 +36,7 @@ from hriplan.model.judge import AnswerContext, judge_answer, target_words
 from hriplan.planner.api import Plan, Planner
 from hriplan.planner.backends import get_planner
 from hriplan.planner.grounding import ground
+from hriplan.planner.task import State
 from hriplan.robots.base import (
     AnswerGiven,
     Expect,
@@ -442,10 +443,18 @@ def new_core(
     journal: JournalSink | None = None,
     limits: Limits | None = None,
     planner_timeout_s: float = 5.0,
+    repair: bool = True,
+    use_cached_plan: bool = False,
+    plan_observer: Callable[[State, Plan, str], None] | None = None,
 ) -> SessionCore:
     compiled = prepared.compiled
     replanner = Replanner(
-        planner, prepared.world, compiled.domain, compiled.problem, timeout_s=planner_timeout_s
+        planner,
+        prepared.world,
+        compiled.domain,
+        compiled.problem,
+        timeout_s=planner_timeout_s,
+        repair=repair,
     )
     converter = ScriptConverter(prepared.script, prepared.world)
     return SessionCore(
@@ -454,6 +463,8 @@ def new_core(
         replanner,
         limits=limits or default_limits(prepared),
         journal=journal,
+        initial_plan=prepared.nominal_plan if use_cached_plan and prepared.nominal_plan else None,
+        plan_observer=plan_observer,
     )
 
 
@@ -529,6 +540,9 @@ def run_simulated(
     limits: Limits | None = None,
     planner_timeout_s: float = 5.0,
     with_scores: bool = True,
+    repair: bool = True,
+    use_cached_plan: bool = False,
+    plan_observer: Callable[[State, Plan, str], None] | None = None,
 ) -> SessionOutcome:
     """One session against the simulated patient, in virtual time."""
     started = time.perf_counter()
@@ -556,7 +570,14 @@ def run_simulated(
     )
     robot.connect(SessionInfo(session_id=session_id, task=prepared.name, lang=prepared.lang))
     core = new_core(
-        prepared, planner, journal=sink, limits=limits, planner_timeout_s=planner_timeout_s
+        prepared,
+        planner,
+        journal=sink,
+        limits=limits,
+        planner_timeout_s=planner_timeout_s,
+        repair=repair,
+        use_cached_plan=use_cached_plan,
+        plan_observer=plan_observer,
     )
     drive = run_virtual(core, robot)
     outcome = SessionOutcome(
