@@ -10,23 +10,13 @@ from random_tasks import random_task
 from hriplan.errors import UnsupportedFeatureError
 from hriplan.pddl.model import Atom, FluentRef
 from hriplan.pddl.parser import parse_domain, parse_problem
-from hriplan.planner.grounding import ground, reachable_instances
+from hriplan.planner.grounding import ground, reachable
 from hriplan.planner.naive_grounding import naive_ground
 from hriplan.planner.task import Linear, StateMismatchError
 
 
-def fast_reachable(domain, problem, **kwargs):  # type: ignore[no-untyped-def]
-    ctx, reach = reachable_instances(domain, problem, **kwargs)
-    actions = set()
-    for rule_index, args in reach.instances:
-        action = domain.actions[reach.rules[rule_index].action_index]
-        actions.add((action.name, args[: len(action.parameters)]))
-    atoms = {a for a in reach.reached if a.predicate in ctx.fluent_predicates}
-    return actions, atoms
-
-
 def assert_same_as_naive(domain, problem, **kwargs):  # type: ignore[no-untyped-def]
-    actions, atoms = fast_reachable(domain, problem, **kwargs)
+    actions, atoms = reachable(domain, problem, **kwargs)
     naive = naive_ground(domain, problem, **kwargs)
     assert actions == set(naive.actions)
     assert atoms == set(naive.atoms)

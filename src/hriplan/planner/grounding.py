@@ -13,6 +13,10 @@ Phases, each a plain function of its input:
    dropped, numeric conditions become ``expr op 0`` over variable slots;
 4. relevance: facts and numeric variables no condition (or goal) depends on are
    removed from the state, and actions left without any effect are dropped.
+
+Inside, a ground atom is the tuple ``(predicate, args)`` (hashing a tuple of
+strings is much cheaper than hashing a dataclass); lifted literals are compiled
+once into small tuples so that instantiation is a tight loop.
 """
 
 from __future__ import annotations
@@ -23,7 +27,6 @@ import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 
-from hriplan.errors import UnsupportedFeatureError
 from hriplan.pddl.model import (
     Atom,
     AtomEffect,
@@ -34,7 +37,6 @@ from hriplan.pddl.model import (
     FluentRef,
     Negate,
     Number,
-    NumericEffect,
     Problem,
     TypedName,
     is_variable,
@@ -49,10 +51,8 @@ from hriplan.planner.normalize import (
     AtomLiteral,
     Conjunct,
     EqualityLiteral,
-    FlatEffect,
     NumericLiteral,
     flatten_effect,
-    substitute_atom,
     to_dnf,
 )
 from hriplan.planner.task import (
@@ -75,6 +75,17 @@ from hriplan.planner.task import (
 
 _TIME_CHECK_EVERY = 512
 
+AtomKey = tuple[str, tuple[str, ...]]
+Mapping_ = dict[str, str]
+
+# literal kinds of a compiled literal (kind, name, args, comparison)
+_STATIC_POS, _STATIC_NEG, _FLUENT_POS, _FLUENT_NEG, _EQ, _NEQ, _NUMERIC = range(7)
+CompiledLiteral = tuple[int, str, tuple[str, ...], Comparison | None]
+
+
+def _ground_args(args: tuple[str, ...], mapping: Mapping_) -> tuple[str, ...]:
+    return tuple([mapping.get(a, a) for a in args]) if args else ()
+
 
 # ------------------------------------------------------------------ lifted setup
 
@@ -94,10 +105,10 @@ class LiftedContext:
         hierarchy = TypeHierarchy(domain.types)
         self.by_type = objects_by_type(hierarchy, problem_objects(domain, problem))
         self.may_become_true = tuple(dict.fromkeys(may_become_true))
-        self.flat_effects = {a.name: flatten_effect(a.effect) for a in domain.actions}
+        self.flat_effects = [flatten_effect(a.effect) for a in domain.actions]
         fluent_preds: dict[str, None] = {}
         fluent_functions: dict[str, None] = {}
-        for effects in self.flat_effects.values():
+        for effects in self.flat_effects:
             for flat in effects:
                 if isinstance(flat.effect, AtomEffect):
                     fluent_preds[flat.effect.atom.predicate] = None
@@ -109,31 +120,30 @@ class LiftedContext:
             fluent_preds[name] = None
         self.fluent_predicates = frozenset(fluent_preds)
         self.fluent_functions = frozenset(fluent_functions)
-        static_atoms: dict[Atom, None] = {}
-        fluent_init: dict[Atom, None] = {}
+        static_atoms: dict[AtomKey, None] = {}
+        fluent_init: dict[AtomKey, None] = {}
         for atom in problem.init_atoms:
+            key = (atom.predicate, atom.args)
             if atom.predicate in self.fluent_predicates:
-                fluent_init[atom] = None
+                fluent_init[key] = None
             else:
-                static_atoms[atom] = None
+                static_atoms[key] = None
         self.static_atoms = static_atoms
         self.fluent_init = tuple(fluent_init)
-        self.initial_values: dict[FluentRef, float] = {}
-        self.static_values: dict[FluentRef, float] = {}
+        self.initial_values: dict[AtomKey, float] = {}
+        self.static_values: dict[AtomKey, float] = {}
         for init in problem.init_numeric:
+            key = (init.fluent.function, init.fluent.args)
             if init.fluent.function in self.fluent_functions:
-                self.initial_values[init.fluent] = init.value
+                self.initial_values[key] = init.value
             else:
-                self.static_values[init.fluent] = init.value
+                self.static_values[key] = init.value
         self.static_predicates = frozenset(
             p.name for p in domain.predicates if p.name not in self.fluent_predicates
-        ) | frozenset(a.predicate for a in static_atoms)
+        ) | frozenset(pred for pred, _ in static_atoms)
 
     def objects_of(self, types: Sequence[str]) -> tuple[str, ...]:
         return objects_of_types(self.by_type, types)
-
-    def is_static_atom(self, atom: Atom) -> bool:
-        return atom.predicate not in self.fluent_predicates
 
     def expression_is_static(self, expr: Expression) -> bool:
         if isinstance(expr, Number):
@@ -144,40 +154,57 @@ class LiftedContext:
             return self.expression_is_static(expr.left) and self.expression_is_static(expr.right)
         return self.expression_is_static(expr.operand)
 
-    def literal_is_static(self, literal: AtomLiteral | EqualityLiteral | NumericLiteral) -> bool:
+    def compile_literal(self, literal: AtomLiteral | EqualityLiteral | NumericLiteral) -> CompiledLiteral:
         if isinstance(literal, AtomLiteral):
-            return self.is_static_atom(literal.atom)
+            atom = literal.atom
+            if atom.predicate in self.fluent_predicates:
+                kind = _FLUENT_POS if literal.positive else _FLUENT_NEG
+            else:
+                kind = _STATIC_POS if literal.positive else _STATIC_NEG
+            return kind, atom.predicate, atom.args, None
         if isinstance(literal, EqualityLiteral):
+            return (_EQ if literal.positive else _NEQ), literal.left, (literal.right,), None
+        return _NUMERIC, "", (), literal.comparison
+
+    def compile_conjunct(self, conj: Conjunct) -> tuple[CompiledLiteral, ...]:
+        return tuple(self.compile_literal(lit) for lit in conj.literals)
+
+    def static_holds(self, literal: CompiledLiteral, mapping: Mapping_) -> bool:
+        """Truth of a static literal (fluent literals count as true)."""
+        kind, name, args, cmp = literal
+        if kind == _STATIC_POS:
+            return (name, _ground_args(args, mapping)) in self.static_atoms
+        if kind == _STATIC_NEG:
+            return (name, _ground_args(args, mapping)) not in self.static_atoms
+        if kind == _EQ:
+            return mapping.get(name, name) == mapping.get(args[0], args[0])
+        if kind == _NEQ:
+            return mapping.get(name, name) != mapping.get(args[0], args[0])
+        if kind == _NUMERIC:
+            assert cmp is not None
+            if not (self.expression_is_static(cmp.left) and self.expression_is_static(cmp.right)):
+                return True
+            left = evaluate_static(cmp.left, mapping, self.static_values)
+            right = evaluate_static(cmp.right, mapping, self.static_values)
+            return compare(cmp.op, left, right)
+        return True
+
+    def is_static_filter(self, literal: CompiledLiteral) -> bool:
+        kind, _, _, cmp = literal
+        if kind in (_STATIC_NEG, _EQ, _NEQ):
             return True
-        cmp = literal.comparison
-        return self.expression_is_static(cmp.left) and self.expression_is_static(cmp.right)
-
-    def static_literal_holds(
-        self, literal: AtomLiteral | EqualityLiteral | NumericLiteral, mapping: dict[str, str]
-    ) -> bool:
-        """Truth of a static literal under a complete binding."""
-        if isinstance(literal, AtomLiteral):
-            atom = substitute_atom(literal.atom, mapping)
-            return (atom in self.static_atoms) == literal.positive
-        if isinstance(literal, EqualityLiteral):
-            left = mapping.get(literal.left, literal.left)
-            right = mapping.get(literal.right, literal.right)
-            return (left == right) == literal.positive
-        cmp = literal.comparison
-        left = evaluate_static(cmp.left, mapping, self.static_values)
-        right = evaluate_static(cmp.right, mapping, self.static_values)
-        return compare(cmp.op, left, right)
+        if kind == _NUMERIC:
+            assert cmp is not None
+            return self.expression_is_static(cmp.left) and self.expression_is_static(cmp.right)
+        return False
 
 
-def evaluate_static(
-    expr: Expression, mapping: dict[str, str], values: dict[FluentRef, float]
-) -> float:
+def evaluate_static(expr: Expression, mapping: Mapping_, values: dict[AtomKey, float]) -> float:
     """Value of a static expression (NaN when a fluent is undefined)."""
     if isinstance(expr, Number):
         return expr.value
     if isinstance(expr, FluentRef):
-        ref = FluentRef(expr.function, tuple(mapping.get(a, a) for a in expr.args))
-        return values.get(ref, math.nan)
+        return values.get((expr.function, _ground_args(expr.args, mapping)), math.nan)
     if isinstance(expr, Negate):
         return -evaluate_static(expr.operand, mapping, values)
     a = evaluate_static(expr.left, mapping, values)
@@ -221,41 +248,57 @@ class Rule:
 
     index: int
     action_index: int
-    conjunct: Conjunct
     variables: tuple[TypedName, ...]
-    body: tuple[Atom, ...]
-    static_filters: tuple[AtomLiteral | EqualityLiteral | NumericLiteral, ...]
-    type_sets: dict[str, frozenset[str]]
+    variable_names: tuple[str, ...]
+    literals: tuple[CompiledLiteral, ...]
+    body: tuple[AtomKey, ...]
+    static_filters: tuple[CompiledLiteral, ...]
+    type_checks: tuple[tuple[str, frozenset[str]], ...]
     has_fluent_body: bool
     plans: dict[int, tuple[list[_JoinStep], tuple[TypedName, ...]]] = field(default_factory=dict)
 
 
+@dataclass(slots=True)
+class _EffectTemplate:
+    """One flat effect of a lifted action, compiled."""
+
+    variables: tuple[TypedName, ...]
+    domains: tuple[tuple[str, ...], ...]
+    condition: tuple[tuple[CompiledLiteral, ...], ...] | None  # None: unconditional
+    static_condition: tuple[tuple[CompiledLiteral, ...], ...]
+    kind: str  # "add", "del", "num"
+    name: str
+    args: tuple[str, ...]
+    op: str = ""
+    value: Expression | None = None
+
+
 def _plan_join(
-    body: Sequence[Atom], start: int, variables: Sequence[TypedName], static: Sequence[bool]
+    body: Sequence[AtomKey], start: int, variables: Sequence[TypedName], static: Sequence[bool]
 ) -> tuple[list[_JoinStep], tuple[TypedName, ...]]:
     """Join order for ``body`` after atom ``start`` (-1: none) is bound: most-bound first."""
     bound: set[str] = set()
     remaining = [i for i in range(len(body)) if i != start]
     if start >= 0:
-        bound.update(t for t in body[start].args if is_variable(t))
+        bound.update(t for t in body[start][1] if is_variable(t))
     steps: list[_JoinStep] = []
     while remaining:
         best = max(
             remaining,
             key=lambda i: (
-                sum(1 for t in body[i].args if not is_variable(t) or t in bound),
+                sum(1 for t in body[i][1] if not is_variable(t) or t in bound),
                 static[i],
                 -i,
             ),
         )
         remaining.remove(best)
-        atom = body[best]
+        predicate, args = body[best]
         key_positions: list[int] = []
         key_terms: list[str] = []
         binds: list[tuple[int, str]] = []
         checks: list[tuple[int, str]] = []
         newly: set[str] = set()
-        for pos, term in enumerate(atom.args):
+        for pos, term in enumerate(args):
             if not is_variable(term) or term in bound:
                 key_positions.append(pos)
                 key_terms.append(term)
@@ -266,7 +309,7 @@ def _plan_join(
                 newly.add(term)
         bound |= newly
         steps.append(
-            _JoinStep(atom.predicate, tuple(key_positions), tuple(key_terms), tuple(binds), tuple(checks))
+            _JoinStep(predicate, tuple(key_positions), tuple(key_terms), tuple(binds), tuple(checks))
         )
     free = tuple(v for v in variables if v.name not in bound)
     return steps, free
@@ -279,24 +322,26 @@ class _Reachability:
         self.ctx = ctx
         self.deadline = deadline
         self.atoms_of: dict[str, list[tuple[str, ...]]] = {}
-        self.reached: set[Atom] = set()
-        self.queue: list[Atom] = []
+        self.reached: set[AtomKey] = set()
+        self.queue: list[AtomKey] = []
         self.indexes: dict[str, dict[tuple[int, ...], dict[tuple[str, ...], list[tuple[str, ...]]]]] = {}
         self.rules: list[Rule] = []
         self.triggers: dict[str, list[tuple[Rule, int]]] = {}
         self.instances: dict[tuple[int, tuple[str, ...]], None] = {}
-        self.effect_dnfs: dict[tuple[str, int], list[Conjunct]] = {}
+        self.effects: list[list[_EffectTemplate]] = []
 
     # -- atoms and indexes
-    def add_atom(self, atom: Atom) -> None:
-        if atom in self.reached:
+    def add_atom(self, key: AtomKey) -> None:
+        if key in self.reached:
             return
-        self.reached.add(atom)
-        self.queue.append(atom)
-        args = atom.args
-        self.atoms_of.setdefault(atom.predicate, []).append(args)
-        for positions, table in self.indexes.get(atom.predicate, {}).items():
-            table.setdefault(tuple(args[p] for p in positions), []).append(args)
+        self.reached.add(key)
+        self.queue.append(key)
+        predicate, args = key
+        self.atoms_of.setdefault(predicate, []).append(args)
+        per_pred = self.indexes.get(predicate)
+        if per_pred:
+            for positions, table in per_pred.items():
+                table.setdefault(tuple([args[p] for p in positions]), []).append(args)
 
     def lookup(self, predicate: str, positions: tuple[int, ...], key: tuple[str, ...]) -> list[tuple[str, ...]]:
         if not positions:
@@ -306,66 +351,100 @@ class _Reachability:
         if table is None:
             table = {}
             for args in self.atoms_of.get(predicate, []):
-                table.setdefault(tuple(args[p] for p in positions), []).append(args)
+                table.setdefault(tuple([args[p] for p in positions]), []).append(args)
             per_pred[positions] = table
         return table.get(key, [])
 
     # -- rules
-    def build_rules(self) -> None:
+    def build(self) -> None:
         ctx = self.ctx
         for action_index, action in enumerate(ctx.domain.actions):
-            conjuncts = to_dnf(action.precondition, ctx.objects_of, existential_variables=True)
-            for conj in conjuncts:
+            for conj in to_dnf(action.precondition, ctx.objects_of, existential_variables=True):
                 variables = action.parameters + conj.variables
-                body = tuple(
-                    lit.atom for lit in conj.literals if isinstance(lit, AtomLiteral) and lit.positive
+                literals = ctx.compile_conjunct(conj)
+                body = tuple((name, args) for kind, name, args, _ in literals if kind in (_STATIC_POS, _FLUENT_POS))
+                static_flags = [
+                    kind == _STATIC_POS for kind, _, _, _ in literals if kind in (_STATIC_POS, _FLUENT_POS)
+                ]
+                type_checks = tuple(
+                    (v.name, frozenset(ctx.objects_of(v.types))) for v in variables if v.types != ("object",)
                 )
-                static_filters = tuple(
-                    lit
-                    for lit in conj.literals
-                    if ctx.literal_is_static(lit) and not (isinstance(lit, AtomLiteral) and lit.positive)
-                )
-                type_sets = {
-                    v.name: frozenset(ctx.objects_of(v.types))
-                    for v in variables
-                    if v.types != ("object",)
-                }
-                has_fluent = any(not ctx.is_static_atom(a) for a in body)
+                has_fluent = not all(static_flags)
                 rule = Rule(
-                    len(self.rules), action_index, conj, variables, body, static_filters,
-                    type_sets, has_fluent,
+                    len(self.rules),
+                    action_index,
+                    variables,
+                    tuple(v.name for v in variables),
+                    literals,
+                    body,
+                    tuple(lit for lit in literals if ctx.is_static_filter(lit)),
+                    type_checks,
+                    has_fluent,
                 )
-                static_flags = [ctx.is_static_atom(a) for a in body]
                 if has_fluent:
-                    for pos, atom in enumerate(body):
+                    for pos, (predicate, _) in enumerate(body):
                         if not static_flags[pos]:
                             rule.plans[pos] = _plan_join(body, pos, variables, static_flags)
-                            self.triggers.setdefault(atom.predicate, []).append((rule, pos))
+                            self.triggers.setdefault(predicate, []).append((rule, pos))
                 else:
                     rule.plans[-1] = _plan_join(body, -1, variables, static_flags)
                 self.rules.append(rule)
+            self.effects.append(self._effect_templates(action_index))
+
+    def _effect_templates(self, action_index: int) -> list[_EffectTemplate]:
+        ctx = self.ctx
+        templates = []
+        for flat in ctx.flat_effects[action_index]:
+            dnf = to_dnf(flat.condition, ctx.objects_of)
+            if len(dnf) == 1 and not dnf[0].literals:
+                condition = None
+                static_condition: tuple[tuple[CompiledLiteral, ...], ...] = ((),)
+            else:
+                condition = tuple(ctx.compile_conjunct(c) for c in dnf)
+                static_condition = tuple(
+                    tuple(lit for lit in c if lit[0] in (_STATIC_POS,) or ctx.is_static_filter(lit))
+                    for c in condition
+                )
+            domains = tuple(ctx.objects_of(v.types) for v in flat.variables)
+            eff = flat.effect
+            if isinstance(eff, AtomEffect):
+                templates.append(
+                    _EffectTemplate(
+                        flat.variables, domains, condition, static_condition,
+                        "add" if eff.positive else "del", eff.atom.predicate, eff.atom.args,
+                    )
+                )
+            else:
+                templates.append(
+                    _EffectTemplate(
+                        flat.variables, domains, condition, static_condition, "num",
+                        eff.fluent.function, eff.fluent.args, eff.op, eff.value,
+                    )
+                )
+        return templates
 
     def run(self) -> None:
         ctx = self.ctx
-        for atom in ctx.static_atoms:
-            self.add_atom(atom)
+        for key in ctx.static_atoms:
+            self.add_atom(key)
         self.queue.clear()
-        self.build_rules()
-        for atom in ctx.fluent_init:
-            self.add_atom(atom)
+        self.build()
+        for key in ctx.fluent_init:
+            self.add_atom(key)
         for atom in ctx.may_become_true:
-            self.add_atom(atom)
+            self.add_atom((atom.predicate, atom.args))
         for rule in self.rules:
             if not rule.has_fluent_body:
                 self.join(rule, -1, {})
         position = 0
+        triggers = self.triggers
         while position < len(self.queue):
-            atom = self.queue[position]
+            predicate, args = self.queue[position]
             position += 1
             if position % _TIME_CHECK_EVERY == 0:
                 self.check_time()
-            for rule, body_pos in self.triggers.get(atom.predicate, ()):
-                binding = _unify(rule.body[body_pos], atom)
+            for rule, body_pos in triggers.get(predicate, ()):
+                binding = _unify(rule.body[body_pos][1], args)
                 if binding is not None:
                     self.join(rule, body_pos, binding)
 
@@ -373,7 +452,7 @@ class _Reachability:
         if self.deadline is not None and time.monotonic() > self.deadline:
             raise TimeoutError("grounding timed out")
 
-    def join(self, rule: Rule, start: int, binding: dict[str, str]) -> None:
+    def join(self, rule: Rule, start: int, binding: Mapping_) -> None:
         steps, free = rule.plans[start]
         self._join_from(rule, steps, 0, free, binding)
 
@@ -383,22 +462,23 @@ class _Reachability:
         steps: list[_JoinStep],
         depth: int,
         free: tuple[TypedName, ...],
-        binding: dict[str, str],
+        binding: Mapping_,
     ) -> None:
         if depth == len(steps):
             self._complete(rule, free, binding)
             return
         step = steps[depth]
-        key = tuple(binding.get(t, t) for t in step.key_terms)
+        key = tuple([binding.get(t, t) for t in step.key_terms])
+        checks = step.check_positions
         for args in self.lookup(step.predicate, step.key_positions, key):
             extended = dict(binding)
             for pos, var in step.bind_positions:
                 extended[var] = args[pos]
-            if step.check_positions and any(extended[var] != args[pos] for pos, var in step.check_positions):
+            if checks and any(extended[var] != args[pos] for pos, var in checks):
                 continue
             self._join_from(rule, steps, depth + 1, free, extended)
 
-    def _complete(self, rule: Rule, free: tuple[TypedName, ...], binding: dict[str, str]) -> None:
+    def _complete(self, rule: Rule, free: tuple[TypedName, ...], binding: Mapping_) -> None:
         if free:
             domains = [self.ctx.objects_of(v.types) for v in free]
             for combo in itertools.product(*domains):
@@ -409,53 +489,33 @@ class _Reachability:
         else:
             self._instance(rule, binding)
 
-    def _instance(self, rule: Rule, binding: dict[str, str]) -> None:
-        for var, allowed in rule.type_sets.items():
+    def _instance(self, rule: Rule, binding: Mapping_) -> None:
+        for var, allowed in rule.type_checks:
             if binding[var] not in allowed:
                 return
-        key = (rule.index, tuple(binding[v.name] for v in rule.variables))
+        key = (rule.index, tuple([binding[v] for v in rule.variable_names]))
         if key in self.instances:
             return
         ctx = self.ctx
         for literal in rule.static_filters:
-            if not ctx.static_literal_holds(literal, binding):
+            if not ctx.static_holds(literal, binding):
                 return
         self.instances[key] = None
-        action = ctx.domain.actions[rule.action_index]
-        for effect_index, flat in enumerate(ctx.flat_effects[action.name]):
-            eff = flat.effect
-            if not isinstance(eff, AtomEffect) or not eff.positive:
+        for template in self.effects[rule.action_index]:
+            if template.kind != "add":
                 continue
-            for mapping in _forall_bindings(ctx, flat, binding):
-                if self._statically_possible(action.name, effect_index, flat, mapping):
-                    self.add_atom(substitute_atom(eff.atom, mapping))
-
-    def effect_dnf(self, action_name: str, effect_index: int, flat: FlatEffect) -> list[Conjunct]:
-        key = (action_name, effect_index)
-        dnf = self.effect_dnfs.get(key)
-        if dnf is None:
-            dnf = to_dnf(flat.condition, self.ctx.objects_of)
-            self.effect_dnfs[key] = dnf
-        return dnf
-
-    def _statically_possible(
-        self, action_name: str, effect_index: int, flat: FlatEffect, mapping: dict[str, str]
-    ) -> bool:
-        ctx = self.ctx
-        for conj in self.effect_dnf(action_name, effect_index, flat):
-            if all(
-                ctx.static_literal_holds(lit, mapping)
-                for lit in conj.literals
-                if ctx.literal_is_static(lit)
-            ):
-                return True
-        return False
+            for mapping in _forall_bindings(template, binding):
+                if any(
+                    all(ctx.static_holds(lit, mapping) for lit in conj)
+                    for conj in template.static_condition
+                ):
+                    self.add_atom((template.name, _ground_args(template.args, mapping)))
 
 
-def _unify(pattern: Atom, atom: Atom) -> dict[str, str] | None:
-    binding: dict[str, str] = {}
-    for term, value in zip(pattern.args, atom.args, strict=True):
-        if is_variable(term):
+def _unify(pattern: tuple[str, ...], args: tuple[str, ...]) -> Mapping_ | None:
+    binding: Mapping_ = {}
+    for term, value in zip(pattern, args, strict=True):
+        if term[0] == "?":
             bound = binding.get(term)
             if bound is None:
                 binding[term] = value
@@ -466,16 +526,13 @@ def _unify(pattern: Atom, atom: Atom) -> dict[str, str] | None:
     return binding
 
 
-def _forall_bindings(
-    ctx: LiftedContext, flat: FlatEffect, binding: dict[str, str]
-) -> Iterable[dict[str, str]]:
-    if not flat.variables:
+def _forall_bindings(template: _EffectTemplate, binding: Mapping_) -> Iterable[Mapping_]:
+    if not template.variables:
         return (binding,)
-    domains = [ctx.objects_of(v.types) for v in flat.variables]
     result = []
-    for combo in itertools.product(*domains):
+    for combo in itertools.product(*template.domains):
         extended = dict(binding)
-        for var, obj in zip(flat.variables, combo, strict=True):
+        for var, obj in zip(template.variables, combo, strict=True):
             extended[var.name] = obj
         result.append(extended)
     return result
@@ -531,23 +588,24 @@ class _Instantiator:
     def __init__(self, ctx: LiftedContext, reach: _Reachability) -> None:
         self.ctx = ctx
         self.reach = reach
-        self.fact_ids: dict[Atom, int] = {}
-        for atom in reach.queue:
-            if not ctx.is_static_atom(atom):
-                self.fact_ids[atom] = len(self.fact_ids)
-        self.var_ids: dict[FluentRef, int] = {}
+        fluent = ctx.fluent_predicates
+        self.fact_ids: dict[AtomKey, int] = {}
+        for key in reach.queue:
+            if key[0] in fluent:
+                self.fact_ids[key] = len(self.fact_ids)
+        self.var_ids: dict[AtomKey, int] = {}
         self._variables_of: dict[int, tuple[str, ...]] = {}
         self._cache: dict[tuple[int, tuple[str, ...]], object] = {}
 
-    def _key(self, construct: Expression | Comparison, mapping: dict[str, str]) -> tuple[int, tuple[str, ...]]:
+    def _key(self, construct: Expression | Comparison, mapping: Mapping_) -> tuple[int, tuple[str, ...]]:
         ident = id(construct)
         names = self._variables_of.get(ident)
         if names is None:
             names = tuple(dict.fromkeys(_expression_variables(construct)))
             self._variables_of[ident] = names
-        return ident, tuple(mapping.get(n, n) for n in names)
+        return ident, tuple([mapping.get(n, n) for n in names])
 
-    def cached_expression(self, expr: Expression, mapping: dict[str, str]) -> NumExpr:
+    def cached_expression(self, expr: Expression, mapping: Mapping_) -> NumExpr:
         key = self._key(expr, mapping)
         hit = self._cache.get(key)
         if hit is None:
@@ -560,7 +618,7 @@ class _Instantiator:
             raise _Undefined
         return hit  # type: ignore[return-value]
 
-    def cached_comparison(self, cmp: Comparison, mapping: dict[str, str]) -> tuple[NumExpr, str] | bool:
+    def cached_comparison(self, cmp: Comparison, mapping: Mapping_) -> tuple[NumExpr, str] | bool:
         key = self._key(cmp, mapping)
         hit = self._cache.get(key)
         if hit is None:
@@ -573,21 +631,21 @@ class _Instantiator:
             raise _Undefined
         return hit  # type: ignore[return-value]
 
-    def var(self, ref: FluentRef) -> int:
-        index = self.var_ids.get(ref)
+    def var(self, key: AtomKey) -> int:
+        index = self.var_ids.get(key)
         if index is None:
             index = len(self.var_ids)
-            self.var_ids[ref] = index
+            self.var_ids[key] = index
         return index
 
-    def expression(self, expr: Expression, mapping: dict[str, str]) -> NumExpr:
+    def expression(self, expr: Expression, mapping: Mapping_) -> NumExpr:
         if isinstance(expr, Number):
             return Const(expr.value)
         if isinstance(expr, FluentRef):
-            ref = FluentRef(expr.function, tuple(mapping.get(a, a) for a in expr.args))
-            if ref.function in self.ctx.fluent_functions:
-                return Var(self.var(ref))
-            value = self.ctx.static_values.get(ref)
+            key = (expr.function, _ground_args(expr.args, mapping))
+            if expr.function in self.ctx.fluent_functions:
+                return Var(self.var(key))
+            value = self.ctx.static_values.get(key)
             if value is None:
                 raise _Undefined
             return Const(value)
@@ -597,7 +655,7 @@ class _Instantiator:
             Binary(expr.op, self.expression(expr.left, mapping), self.expression(expr.right, mapping))
         )
 
-    def comparison(self, cmp: Comparison, mapping: dict[str, str]) -> tuple[NumExpr, str] | bool:
+    def comparison(self, cmp: Comparison, mapping: Mapping_) -> tuple[NumExpr, str] | bool:
         left = self.expression(cmp.left, mapping)
         right = self.expression(cmp.right, mapping)
         if cmp.op in ("<", "<="):
@@ -608,6 +666,8 @@ class _Instantiator:
             op = {">": ">", ">=": ">=", "=": "=="}[cmp.op]
         if isinstance(expr, Const):
             value = expr.value
+            if math.isnan(value):
+                return False
             if op == ">=":
                 return value >= 0
             if op == ">":
@@ -615,91 +675,102 @@ class _Instantiator:
             return value == 0
         return expr, op
 
-    def conjunct(self, conj: Conjunct, mapping: dict[str, str]) -> _Conj | None:
+    def conjunct(self, literals: tuple[CompiledLiteral, ...], mapping: Mapping_) -> _Conj | None:
         """The ground conjunction, or None when it is statically false."""
-        ctx = self.ctx
-        result = _Conj([], [], [])
+        static_atoms = self.ctx.static_atoms
+        fact_ids = self.fact_ids
+        positive: list[int] = []
+        negative: list[int] = []
+        numeric: list[tuple[NumExpr, str]] = []
         try:
-            for lit in conj.literals:
-                if isinstance(lit, AtomLiteral):
-                    atom = substitute_atom(lit.atom, mapping)
-                    if ctx.is_static_atom(atom):
-                        if (atom in ctx.static_atoms) != lit.positive:
+            for kind, name, args, cmp in literals:
+                if kind <= _FLUENT_NEG:
+                    key = (name, tuple([mapping.get(a, a) for a in args]) if args else ())
+                    if kind == _STATIC_POS:
+                        if key not in static_atoms:
                             return None
-                        continue
-                    index = self.fact_ids.get(atom)
-                    if index is None:
-                        if lit.positive:
+                    elif kind == _STATIC_NEG:
+                        if key in static_atoms:
                             return None
-                        continue
-                    (result.positive if lit.positive else result.negative).append(index)
-                elif isinstance(lit, EqualityLiteral):
-                    if not ctx.static_literal_holds(lit, mapping):
+                    else:
+                        index = fact_ids.get(key)
+                        if index is None:
+                            if kind == _FLUENT_POS:
+                                return None
+                        elif kind == _FLUENT_POS:
+                            positive.append(index)
+                        else:
+                            negative.append(index)
+                elif kind == _EQ:
+                    if mapping.get(name, name) != mapping.get(args[0], args[0]):
+                        return None
+                elif kind == _NEQ:
+                    if mapping.get(name, name) == mapping.get(args[0], args[0]):
                         return None
                 else:
-                    outcome = self.cached_comparison(lit.comparison, mapping)
+                    assert cmp is not None
+                    outcome = self.cached_comparison(cmp, mapping)
                     if outcome is False:
                         return None
                     if outcome is not True:
-                        assert not isinstance(outcome, bool)
-                        result.numeric.append(outcome)
+                        numeric.append(outcome)  # type: ignore[arg-type]
         except _Undefined:
             return None
-        if set(result.positive) & set(result.negative):
+        if negative and positive and not set(positive).isdisjoint(negative):
             return None
-        return result
+        return _Conj(positive, negative, numeric)
 
     def action(self, rule: Rule, args: tuple[str, ...]) -> _Action | None:
-        ctx = self.ctx
-        action = ctx.domain.actions[rule.action_index]
-        mapping = {v.name: obj for v, obj in zip(rule.variables, args, strict=True)}
-        pre = self.conjunct(rule.conjunct, mapping)
+        mapping = dict(zip(rule.variable_names, args, strict=True))
+        pre = self.conjunct(rule.literals, mapping)
         if pre is None:
             return None
         unconditional = _Effect(None)
         conditional: dict[tuple[object, ...], _Effect] = {}
         cost = 1.0
+        fact_ids = self.fact_ids
         try:
-            for effect_index, flat in enumerate(ctx.flat_effects[action.name]):
-                dnf = self.reach.effect_dnf(action.name, effect_index, flat)
-                for inner in _forall_bindings(ctx, flat, mapping):
-                    target = self._effect_target(dnf, inner, unconditional, conditional)
-                    if target is None:
-                        continue
-                    eff = flat.effect
-                    if isinstance(eff, AtomEffect):
-                        atom = substitute_atom(eff.atom, inner)
-                        index = self.fact_ids.get(atom)
-                        if index is not None:
-                            (target.add if eff.positive else target.delete).append(index)
+            for template in self.reach.effects[rule.action_index]:
+                for inner in _forall_bindings(template, mapping):
+                    if template.condition is None:
+                        target: _Effect | None = unconditional
                     else:
-                        self._numeric_effect(eff, inner, target)
+                        target = self._effect_target(template.condition, inner, unconditional, conditional)
+                        if target is None:
+                            continue
+                    assert target is not None
+                    if template.kind == "num":
+                        assert template.value is not None
+                        value = self.cached_expression(template.value, inner)
+                        var = self.var((template.name, _ground_args(template.args, inner)))
+                        target.numeric.append((var, template.op, value))
                         if (
                             target is unconditional
-                            and eff.fluent.function == "total-cost"
-                            and eff.op == "increase"
+                            and template.name == "total-cost"
+                            and template.op == "increase"
+                            and isinstance(value, Const)
                         ):
-                            value = self.cached_expression(eff.value, inner)
-                            if isinstance(value, Const):
-                                cost = value.value
+                            cost = value.value
+                    else:
+                        index = fact_ids.get((template.name, _ground_args(template.args, inner)))
+                        if index is not None:
+                            (target.add if template.kind == "add" else target.delete).append(index)
         except _Undefined:
             return None
-        effects = [unconditional, *conditional.values()]
-        name_args = tuple(mapping[p.name] for p in action.parameters)
-        return _Action(action.name, name_args, pre, effects, cost)
+        action = self.ctx.domain.actions[rule.action_index]
+        name_args = args[: len(action.parameters)]
+        return _Action(action.name, name_args, pre, [unconditional, *conditional.values()], cost)
 
     def _effect_target(
         self,
-        dnf: list[Conjunct],
-        mapping: dict[str, str],
+        condition: tuple[tuple[CompiledLiteral, ...], ...],
+        mapping: Mapping_,
         unconditional: _Effect,
         conditional: dict[tuple[object, ...], _Effect],
     ) -> _Effect | None:
-        if len(dnf) == 1 and not dnf[0].literals:
-            return unconditional
         ground: list[_Conj] = []
-        for conj in dnf:
-            g = self.conjunct(conj, mapping)
+        for literals in condition:
+            g = self.conjunct(literals, mapping)
             if g is None:
                 continue
             if not g.positive and not g.negative and not g.numeric:
@@ -716,26 +787,17 @@ class _Instantiator:
             conditional[key] = target
         return target
 
-    def _numeric_effect(self, eff: NumericEffect, mapping: dict[str, str], target: _Effect) -> None:
-        ref = FluentRef(eff.fluent.function, tuple(mapping.get(a, a) for a in eff.fluent.args))
-        value = self.cached_expression(eff.value, mapping)
-        target.numeric.append((self.var(ref), eff.op, value))
-
     def goal(self) -> list[_Conj]:
         ctx = self.ctx
         result = []
         for conj in to_dnf(ctx.problem.goal, ctx.objects_of):
-            g = self.conjunct(conj, {})
+            g = self.conjunct(ctx.compile_conjunct(conj), {})
             if g is not None:
                 result.append(g)
         return result
 
 
 # ------------------------------------------------------------------ relevance
-
-
-def _expr_vars(expr: NumExpr) -> tuple[int, ...]:
-    return expr.variables()
 
 
 def _remap_expr(expr: NumExpr, remap: dict[int, int]) -> NumExpr:
@@ -756,7 +818,7 @@ def _finish(ctx: LiftedContext, inst: _Instantiator, actions: list[_Action], goa
         relevant_facts.update(conj.positive)
         relevant_facts.update(conj.negative)
         for expr, _ in conj.numeric:
-            relevant_vars.update(_expr_vars(expr))
+            relevant_vars.update(expr.variables())
 
     for conj in goal:
         note(conj)
@@ -765,37 +827,42 @@ def _finish(ctx: LiftedContext, inst: _Instantiator, actions: list[_Action], goa
         for eff in action.effects:
             for conj in eff.condition or ():
                 note(conj)
+    numeric_effects = [
+        (var, expr) for action in actions for eff in action.effects for var, _, expr in eff.numeric
+    ]
     changed = True
     while changed:
         changed = False
-        for action in actions:
-            for eff in action.effects:
-                for var, _, expr in eff.numeric:
-                    if var in relevant_vars:
-                        for used in _expr_vars(expr):
-                            if used not in relevant_vars:
-                                relevant_vars.add(used)
-                                changed = True
+        for var, expr in numeric_effects:
+            if var in relevant_vars:
+                for used in expr.variables():
+                    if used not in relevant_vars:
+                        relevant_vars.add(used)
+                        changed = True
 
-    fact_atoms = list(inst.fact_ids)
-    kept_facts = [i for i in range(len(fact_atoms)) if i in relevant_facts]
+    fact_keys = list(inst.fact_ids)
+    kept_facts = [i for i in range(len(fact_keys)) if i in relevant_facts]
     fact_remap = {old: new for new, old in enumerate(kept_facts)}
-    var_refs = list(inst.var_ids)
-    kept_vars = [i for i in range(len(var_refs)) if i in relevant_vars]
+    var_keys = list(inst.var_ids)
+    kept_vars = [i for i in range(len(var_keys)) if i in relevant_vars]
     var_remap = {old: new for new, old in enumerate(kept_vars)}
+    identity_vars = len(kept_vars) == len(var_keys)
+
+    def expr_of(expr: NumExpr) -> NumExpr:
+        return expr if identity_vars else _remap_expr(expr, var_remap)
 
     def conjunction(conj: _Conj) -> GroundConjunction:
         return GroundConjunction.make(
-            (fact_remap[f] for f in conj.positive),
-            (fact_remap[f] for f in conj.negative),
-            (NumericCondition(_remap_expr(e, var_remap), op) for e, op in conj.numeric),  # type: ignore[arg-type]
+            [fact_remap[f] for f in conj.positive],
+            [fact_remap[f] for f in conj.negative],
+            [NumericCondition(expr_of(e), op) for e, op in conj.numeric],  # type: ignore[arg-type]
         )
 
     def effect(eff: _Effect, condition: Sequence[GroundConjunction]) -> GroundEffect | None:
         adds = [fact_remap[f] for f in eff.add if f in fact_remap]
         dels = [fact_remap[f] for f in eff.delete if f in fact_remap]
         numeric = [
-            NumericAssignment(var_remap[v], op, _remap_expr(e, var_remap))  # type: ignore[arg-type]
+            NumericAssignment(var_remap[v], op, expr_of(e))  # type: ignore[arg-type]
             for v, op, e in eff.numeric
             if v in var_remap
         ]
@@ -803,43 +870,52 @@ def _finish(ctx: LiftedContext, inst: _Instantiator, actions: list[_Action], goa
             return None
         return GroundEffect.make(condition, adds, dels, numeric)
 
-    ground_actions: dict[GroundAction, None] = {}
+    by_step: dict[tuple[str, tuple[str, ...]], list[GroundAction]] = {}
+    ordered: list[GroundAction] = []
     empty = GroundEffect.make((), (), (), ())
     for action in actions:
-        pre = conjunction(action.pre)
         main = effect(action.effects[0], ())
         conditional = []
         for eff in action.effects[1:]:
             assert eff.condition is not None
-            made = effect(eff, tuple(conjunction(c) for c in eff.condition))
+            made = effect(eff, [conjunction(c) for c in eff.condition])
             if made is not None:
                 conditional.append(made)
         if main is None and not conditional:
             continue
-        ground_actions[
-            make_action(action.name, action.args, pre, main or empty, conditional, action.cost)
-        ] = None
+        ground_action = make_action(
+            action.name, action.args, conjunction(action.pre), main or empty, conditional, action.cost
+        )
+        same = by_step.setdefault((action.name, action.args), [])
+        if same and ground_action in same:
+            continue
+        same.append(ground_action)
+        ordered.append(ground_action)
 
-    facts = tuple(fact_atoms[i] for i in kept_facts)
-    fluents = tuple(var_refs[i] for i in kept_vars)
+    facts = tuple(Atom(fact_keys[i][0], fact_keys[i][1]) for i in kept_facts)
+    fluents = tuple(FluentRef(var_keys[i][0], var_keys[i][1]) for i in kept_vars)
     init_facts = 0
-    for atom in ctx.fluent_init:
-        index = inst.fact_ids.get(atom)
+    for key in ctx.fluent_init:
+        index = inst.fact_ids.get(key)
         if index is not None and index in fact_remap:
             init_facts |= 1 << fact_remap[index]
-    init_values = tuple(ctx.initial_values.get(ref, math.nan) for ref in fluents)
-    action_tuple = tuple(ground_actions)
+    init_values = tuple(ctx.initial_values.get(var_keys[i], math.nan) for i in kept_vars)
+    action_tuple = tuple(ordered)
     return GroundTask(
         facts=facts,
         variables=fluents,
         actions=action_tuple,
         init=State(init_facts, init_values),
         goal=tuple(dict.fromkeys(conjunction(c) for c in goal)),
-        static_atoms=frozenset(ctx.static_atoms),
+        static_atoms=frozenset(Atom(p, a) for p, a in ctx.static_atoms),
         static_predicates=ctx.static_predicates,
-        irrelevant_atoms=frozenset(fact_atoms[i] for i in range(len(fact_atoms)) if i not in fact_remap),
-        irrelevant_fluents=frozenset(var_refs[i] for i in range(len(var_refs)) if i not in var_remap),
-        static_values=dict(ctx.static_values),
+        irrelevant_atoms=frozenset(
+            Atom(*fact_keys[i]) for i in range(len(fact_keys)) if i not in fact_remap
+        ),
+        irrelevant_fluents=frozenset(
+            FluentRef(*var_keys[i]) for i in range(len(var_keys)) if i not in var_remap
+        ),
+        static_values={FluentRef(f, a): v for (f, a), v in ctx.static_values.items()},
         fact_ids={atom: i for i, atom in enumerate(facts)},
         variable_ids={ref: i for i, ref in enumerate(fluents)},
         successors=SuccessorGenerator(action_tuple),
@@ -849,19 +925,23 @@ def _finish(ctx: LiftedContext, inst: _Instantiator, actions: list[_Action], goa
 # ------------------------------------------------------------------- public
 
 
-def reachable_instances(
+def reachable(
     domain: Domain,
     problem: Problem,
     *,
     may_become_true: Iterable[Atom] = (),
     fluent_predicates: Iterable[str] = (),
-    deadline: float | None = None,
-) -> tuple[LiftedContext, _Reachability]:
-    """Run the reachability fixpoint only (exposed for tests and profiling)."""
+) -> tuple[set[tuple[str, tuple[str, ...]]], set[Atom]]:
+    """Reached (action name, arguments) and reached fluent atoms (for tests and profiling)."""
     ctx = LiftedContext(domain, problem, may_become_true, fluent_predicates)
-    reach = _Reachability(ctx, deadline)
+    reach = _Reachability(ctx, None)
     reach.run()
-    return ctx, reach
+    actions = set()
+    for rule_index, args in reach.instances:
+        action = domain.actions[reach.rules[rule_index].action_index]
+        actions.add((action.name, args[: len(action.parameters)]))
+    atoms = {Atom(p, a) for p, a in reach.reached if p in ctx.fluent_predicates}
+    return actions, atoms
 
 
 def ground(
@@ -878,26 +958,25 @@ def ground(
     overwrites sensed facts and replans from there); they count as reachable and
     their predicates as fluent, so the actions needing them are kept.
     ``fluent_predicates``: predicates to keep in the state even if no action
-    changes them. ``deadline``: a ``time.monotonic()`` instant; past it,
-    :class:`TimeoutError` is raised.
+    changes them (e.g. external ones the robot senses). ``deadline``: a
+    ``time.monotonic()`` instant; past it, :class:`TimeoutError` is raised.
+    Raises :class:`hriplan.errors.UnsupportedFeatureError` for a condition whose
+    normal form would explode.
     """
-    ctx, reach = reachable_instances(
-        domain,
-        problem,
-        may_become_true=may_become_true,
-        fluent_predicates=fluent_predicates,
-        deadline=deadline,
-    )
+    ctx = LiftedContext(domain, problem, may_become_true, fluent_predicates)
+    reach = _Reachability(ctx, deadline)
+    reach.run()
     inst = _Instantiator(ctx, reach)
     actions: list[_Action] = []
+    rules = reach.rules
     for count, (rule_index, args) in enumerate(reach.instances):
         if count % _TIME_CHECK_EVERY == 0:
             reach.check_time()
-        made = inst.action(reach.rules[rule_index], args)
+        made = inst.action(rules[rule_index], args)
         if made is not None:
             actions.append(made)
     goal = inst.goal()
     return _finish(ctx, inst, actions, goal)
 
 
-__all__ = ["LiftedContext", "UnsupportedFeatureError", "ground", "reachable_instances"]
+__all__ = ["LiftedContext", "ground", "reachable"]

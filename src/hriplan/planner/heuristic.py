@@ -268,7 +268,7 @@ class RelaxedPlanHeuristic:
                     heapq.heappush(heap, (nxt, q))
             for c_index, delta in ra.static_contributions:
                 q = base[c_index]
-                if level[q] == 0:
+                if level[q] <= nxt:
                     continue
                 reps = _repetitions(gaps[c_index], delta, conditions[c_index].strict)
                 if level[q] > at + reps:
@@ -284,7 +284,7 @@ class RelaxedPlanHeuristic:
                     changed[assignment.var] = assignment.new_value(changed[assignment.var], values)
                 for c_index in ra.dynamic_contributions:
                     q = base[c_index]
-                    if level[q] == 0:
+                    if level[q] <= nxt:
                         continue
                     cond = conditions[c_index]
                     delta = cond.expr.evaluate(changed) - cond.expr.evaluate(values)

@@ -12,7 +12,7 @@ plan maps back to :class:`hriplan.planner.api.PlanStep`.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Literal as TypingLiteral
 from typing import NamedTuple, TypeAlias
@@ -150,20 +150,47 @@ def simplify(expr: NumExpr) -> NumExpr:
     return linear
 
 
+def _condition_test(expr: NumExpr, op: ConditionOperator) -> Callable[[Sequence[float]], bool]:
+    """A closure deciding ``expr op 0``; the common one-variable forms avoid any loop."""
+    if isinstance(expr, Linear) and len(expr.terms) == 1:
+        (var, weight), constant = expr.terms[0], expr.constant
+        if weight == 1.0:
+            bound = -constant
+            if op == "==":
+                return lambda v: v[var] == bound
+            if op == ">=":
+                return lambda v: v[var] >= bound
+            return lambda v: v[var] > bound
+        if weight == -1.0:
+            bound = constant
+            if op == "==":
+                return lambda v: v[var] == bound
+            if op == ">=":
+                return lambda v: v[var] <= bound
+            return lambda v: v[var] < bound
+    evaluate = expr.evaluate
+    if op == "==":
+        return lambda v: evaluate(v) == 0
+    if op == ">=":
+        return lambda v: evaluate(v) >= 0
+    return lambda v: evaluate(v) > 0
+
+
 @dataclass(frozen=True, slots=True)
 class NumericCondition:
     """``expr op 0``."""
 
     expr: NumExpr
     op: ConditionOperator
+    test: Callable[[Sequence[float]], bool] = field(
+        default=_condition_test, compare=False, repr=False  # replaced in __post_init__
+    )
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "test", _condition_test(self.expr, self.op))
 
     def holds(self, values: Sequence[float]) -> bool:
-        value = self.expr.evaluate(values)
-        if self.op == ">=":
-            return value >= 0
-        if self.op == ">":
-            return value > 0
-        return value == 0
+        return self.test(values)
 
     def equality_key(self) -> tuple[int, float] | None:
         """``(var, value)`` when this is ``values[var] == value``, for indexing."""
@@ -230,8 +257,12 @@ class GroundConjunction:
         facts = state.facts
         if facts & self.positive_mask != self.positive_mask or facts & self.negative_mask:
             return False
-        values = state.values
-        return all(c.holds(values) for c in self.numeric)
+        if self.numeric:
+            values = state.values
+            for condition in self.numeric:
+                if not condition.test(values):
+                    return False
+        return True
 
 
 @dataclass(frozen=True, slots=True)
@@ -337,35 +368,50 @@ def make_action(
 class SuccessorGenerator:
     """Finds the applicable actions of a state without testing every action.
 
-    Each action is filed under one *trigger*: a numeric equality
-    ``values[var] == k`` (looked up by value) or else its rarest positive fact
-    (looked up through the state's bits); actions with neither are always tested.
+    An action with numeric equality preconditions ``values[var] == k`` is filed
+    under the values of (up to two of) those variables, looked up with one dict
+    access per variable signature — in a control-flow domain that selects the
+    handful of actions of the current component and act. Other actions are
+    filed under their rarest positive fact (looked up through the state's bits);
+    actions with neither are always tested.
     """
 
-    __slots__ = ("_actions", "_by_fact", "_by_value", "_fact_mask", "_untriggered")
+    __slots__ = ("_actions", "_by_fact", "_by_values", "_fact_mask", "_untriggered")
 
     def __init__(self, actions: Sequence[GroundAction]) -> None:
         self._actions = actions
         usage: dict[int, int] = {}
+        var_usage: dict[int, int] = {}
+        keys_of: list[dict[int, float]] = []
         for action in actions:
             for fact in action.precondition.positive:
                 usage[fact] = usage.get(fact, 0) + 1
-        by_value: dict[int, dict[float, list[int]]] = {}
+            keys: dict[int, float] = {}
+            for condition in action.precondition.numeric:
+                key = condition.equality_key()
+                if key is not None and key[0] not in keys:
+                    keys[key[0]] = key[1]
+            for var in keys:
+                var_usage[var] = var_usage.get(var, 0) + 1
+            keys_of.append(keys)
+        by_values: dict[tuple[int, ...], dict[tuple[float, ...], list[int]]] = {}
         by_fact: dict[int, list[int]] = {}
         untriggered: list[int] = []
         for index, action in enumerate(actions):
-            pre = action.precondition
-            key = next(
-                (k for k in (c.equality_key() for c in pre.numeric) if k is not None), None
-            )
-            if key is not None:
-                by_value.setdefault(key[0], {}).setdefault(key[1], []).append(index)
-            elif pre.positive:
-                fact = min(pre.positive, key=lambda f: (usage[f], f))
+            keys = keys_of[index]
+            if keys:
+                chosen = tuple(sorted(sorted(keys, key=lambda v: (-var_usage[v], v))[:2]))
+                values = tuple(keys[v] for v in chosen)
+                by_values.setdefault(chosen, {}).setdefault(values, []).append(index)
+            elif action.precondition.positive:
+                fact = min(action.precondition.positive, key=lambda f: (usage[f], f))
                 by_fact.setdefault(fact, []).append(index)
             else:
                 untriggered.append(index)
-        self._by_value = {var: {v: tuple(ix) for v, ix in table.items()} for var, table in by_value.items()}
+        self._by_values = tuple(
+            (signature, {v: tuple(ix) for v, ix in table.items()})
+            for signature, table in sorted(by_values.items())
+        )
         self._by_fact = {fact: tuple(ix) for fact, ix in by_fact.items()}
         self._fact_mask = mask_of(by_fact)
         self._untriggered = tuple(untriggered)
@@ -375,18 +421,23 @@ class SuccessorGenerator:
         facts, values = state
         actions = self._actions
         candidates: list[int] = list(self._untriggered)
-        for var, table in self._by_value.items():
-            hit = table.get(values[var])
+        for signature, table in self._by_values:
+            if len(signature) == 1:
+                hit = table.get((values[signature[0]],))
+            else:
+                hit = table.get(tuple([values[v] for v in signature]))
             if hit:
                 candidates.extend(hit)
         bits = facts & self._fact_mask
-        by_fact = self._by_fact
-        while bits:
-            low = bits & -bits
-            candidates.extend(by_fact[low.bit_length() - 1])
-            bits ^= low
+        if bits:
+            by_fact = self._by_fact
+            while bits:
+                low = bits & -bits
+                candidates.extend(by_fact[low.bit_length() - 1])
+                bits ^= low
         result = [i for i in candidates if actions[i].precondition.holds(state)]
-        result.sort()
+        if len(result) > 1:
+            result.sort()
         return result
 
 
