@@ -71,9 +71,10 @@ _T = TypeVar("_T")
 
 __all__ = ["load_domain", "load_problem", "parse_domain", "parse_problem"]
 
-# One token: a parenthesis, a newline (counted for line numbers), a comment
-# (skipped) or a run of anything else. Other whitespace is skipped by findall.
-_TOKEN_RE = re.compile(r"[()]|\n|;[^\n]*|[^\s();]+")
+# One token: a parenthesis or a run of anything else (comments are cut off
+# before). Used only to find a token's column again; the reader itself splits
+# lines with str methods, which is several times faster.
+_TOKEN_RE = re.compile(r"[()]|[^\s()]+")
 _NUMBER_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 
 TOTAL_TIME = "total-time"
@@ -184,26 +185,38 @@ _Node = _Sym | _List
 class _Source:
     """The text being read; turns token indices into line:col, builds errors and warnings.
 
-    Positions are token indices, not character offsets: the reader only needs
-    ``re.findall`` (fast), and the rare line:col look-up re-scans one line.
+    Positions are token indices, not character offsets: tokenizing needs only
+    ``str.replace`` and ``str.split`` per line, and the rare line:col look-up
+    re-scans one line.
     """
 
-    __slots__ = ("_lines", "file", "newline_tokens", "text", "tokens")
+    __slots__ = ("_lines", "file", "line_starts", "text", "tokens")
 
     def __init__(self, text: str, file: str | None) -> None:
         self.text = text.lower()
         self.file = file
-        self.tokens: list[str] = _TOKEN_RE.findall(self.text)
-        self.newline_tokens: list[int] = []
+        tokens: list[str] = []
+        line_starts: list[int] = []
+        extend = tokens.extend
+        for line in self.text.split("\n"):
+            line_starts.append(len(tokens))
+            if ";" in line:
+                line = line[: line.index(";")]
+            extend(line.replace("(", " ( ").replace(")", " ) ").split())
+        self.tokens = tokens
+        self.line_starts = line_starts
         self._lines: list[str] | None = None
 
     def line_col(self, pos: int) -> tuple[int, int]:
-        line_index = bisect.bisect_right(self.newline_tokens, pos - 1)
-        first_token = self.newline_tokens[line_index - 1] + 1 if line_index else 0
+        if not self.tokens:
+            return 1, 1
+        line_index = max(bisect.bisect_right(self.line_starts, pos) - 1, 0)
+        if pos >= len(self.tokens):  # the end of the text
+            line_index = len(self.line_starts) - 1
         if self._lines is None:
             self._lines = self.text.split("\n")
-        line_text = self._lines[line_index] if line_index < len(self._lines) else ""
-        wanted = pos - first_token
+        line_text = self._lines[line_index].split(";", 1)[0]
+        wanted = pos - self.line_starts[line_index]
         for number, match in enumerate(_TOKEN_RE.finditer(line_text)):
             if number == wanted:
                 return line_index + 1, match.start() + 1
@@ -241,12 +254,12 @@ def _read(src: _Source) -> list[_Node]:
     top: list[_Node] = []
     stack: list[_List] = []
     items = top
-    newlines = src.newline_tokens
+    push = stack.append
     for index, token in enumerate(src.tokens):
         if token == "(":
             node = _List(index)
             items.append(node)
-            stack.append(node)
+            push(node)
             items = node.items
         elif token == ")":
             if not stack:
@@ -258,9 +271,7 @@ def _read(src: _Source) -> list[_Node]:
                 )
             stack.pop()
             items = stack[-1].items if stack else top
-        elif token == "\n":
-            newlines.append(index)
-        elif token[0] != ";":
+        else:
             if not items and len(stack) > 2 and token in _TOP_SECTIONS:
                 _misplaced_section(src, stack, token, index)
             items.append(_Sym(token, index))
@@ -564,9 +575,30 @@ class _Builder:
         scope: dict[str, tuple[str, ...]],
         kind: str,
     ) -> tuple[str, ...]:
-        name = node.items[0]
+        items = node.items
+        objects = self.objects
+        if parameters is not None and objects is not None and len(items) == len(parameters) + 1:
+            # Fast path for the common, correct case; anything unusual takes the
+            # checked path below, which raises the precise error.
+            compatible = self.hierarchy.compatible
+            checked: list[str] = []
+            for arg, parameter in zip(items[1:], parameters, strict=True):
+                if type(arg) is not _Sym:
+                    break
+                text = arg.text
+                if text[0] == "?":
+                    if text not in scope:
+                        break
+                else:
+                    types = objects.get(text)
+                    if types is None or not compatible(types, parameter.types):
+                        break
+                checked.append(text)
+            else:
+                return tuple(checked)
+        name = items[0]
         assert isinstance(name, _Sym)
-        args = node.items[1:]
+        args = items[1:]
         if parameters is not None and len(args) != len(parameters):
             count = len(parameters)
             self.semantic(
@@ -1172,7 +1204,44 @@ class _ProblemBuilder(_Builder):
         self.context = "(:init)"
         atoms: dict[Atom, None] = {}
         values: dict[FluentRef, tuple[NumericInit, _List]] = {}
+        predicates = self.predicates
+        functions = self.functions
+        seen_atoms: set[tuple[str, tuple[str, ...]]] = set()
+        seen_fluents: set[tuple[str, tuple[str, ...]]] = set()
         for item in node.items[1:]:
+            # Fast path for well-formed facts (the bulk of a large problem); anything
+            # else, including every error and warning, goes through the checked path.
+            if type(item) is _List and item.items and type(item.items[0]) is _Sym:
+                items = item.items
+                head = items[0].text  # type: ignore[union-attr]
+                predicate = predicates.get(head)
+                if predicate is not None:
+                    args = self.ground_args(items, predicate.parameters)
+                    if args is not None:
+                        key = (head, args)  # a tuple key hashes in C; an Atom does not
+                        if key not in seen_atoms:
+                            seen_atoms.add(key)
+                            atoms[Atom(head, args)] = None
+                            continue
+                elif head == "=" and len(items) == 3:
+                    target, value_node = items[1], items[2]
+                    if (
+                        type(target) is _List
+                        and type(value_node) is _Sym
+                        and target.items
+                        and type(target.items[0]) is _Sym
+                        and _NUMBER_RE.fullmatch(value_node.text)
+                    ):
+                        name = target.items[0].text  # type: ignore[union-attr]
+                        function = functions.get(name)
+                        if function is not None:
+                            args = self.ground_args(target.items, function.parameters)
+                            if args is not None and (name, args) not in seen_fluents:
+                                seen_fluents.add((name, args))
+                                fluent = FluentRef(name, args)
+                                value = float(value_node.text)
+                                values[fluent] = (NumericInit(fluent, value), item)
+                                continue
             fact = self.list_node(item, "a fact")
             head = fact.head()
             if head == "=":
@@ -1193,6 +1262,7 @@ class _ProblemBuilder(_Builder):
                     self.warn(f"{_fluent_text(fluent)} is initialised twice", fact)
                     continue
                 values[fluent] = (NumericInit(fluent, value), fact)
+                seen_fluents.add((fluent.function, fluent.args))
             elif head == "not":
                 self.warn("negative literal in :init ignored (the initial state is closed)", fact)
             elif head in _CONNECTIVES or head in _COMPARISONS:
@@ -1210,7 +1280,27 @@ class _ProblemBuilder(_Builder):
                     self.warn(f"fact {_atom_text(atom)} is listed twice", fact)
                     continue
                 atoms[atom] = None
+                seen_atoms.add((atom.predicate, atom.args))
         return tuple(atoms), tuple(entry[0] for entry in values.values())
+
+    def ground_args(
+        self, items: list[_Node], parameters: tuple[TypedName, ...]
+    ) -> tuple[str, ...] | None:
+        """The object arguments ``items[1:]`` if they fit ``parameters``, else None."""
+        objects = self.objects
+        if objects is None or len(items) != len(parameters) + 1:
+            return None
+        compatible = self.hierarchy.compatible
+        args: list[str] = []
+        for arg, parameter in zip(items[1:], parameters, strict=True):
+            if type(arg) is not _Sym:
+                return None
+            text = arg.text
+            types = objects.get(text)
+            if types is None or not compatible(types, parameter.types):
+                return None
+            args.append(text)
+        return tuple(args)
 
     def init_value(self, node: _Node) -> float:
         if isinstance(node, _Sym) and _is_number(node.text):
