@@ -15,6 +15,7 @@ from hriplan import __version__
 from hriplan.errors import HriplanError
 
 COMMAND_MODULES: tuple[str, ...] = (
+    "hriplan.cli.session",
     "hriplan.cli.planning",
     "hriplan.cli.web",
 )

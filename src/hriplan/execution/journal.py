@@ -1,8 +1,9 @@
 """The session journal: one JSON object per line, flushed and fsynced per record.
 
 A session killed at any instant loses nothing it had already written: each
-record is complete on disk before the next command goes to the robot. A torn
-last line (the kill hit mid-write) is dropped by ``read_journal``.
+record is handed to the operating system before the next command goes to the
+robot, and fsynced right after (see ``Journal``). A torn last line (the kill
+hit mid-write) is dropped by ``read_journal``.
 
 Record types (field ``type``):
 
@@ -18,6 +19,7 @@ from __future__ import annotations
 
 import json
 import os
+import threading
 import time
 from collections.abc import Iterator, Mapping
 from dataclasses import dataclass, field
@@ -31,27 +33,85 @@ JOURNAL_VERSION = 1
 
 
 class Journal:
-    """Append-only JSONL writer. ``durable`` fsyncs every record (the default)."""
+    """Append-only JSONL writer.
 
-    def __init__(self, path: str | os.PathLike[str], *, durable: bool = True) -> None:
+    Every record is written and flushed to the operating system before ``write``
+    returns, so a killed process (SIGKILL) loses nothing already written. Then it is
+    fsynced (made safe from a power loss) according to ``sync``:
+
+    * ``"background"`` (default): a helper thread fsyncs as soon as records are
+      pending — every record is fsynced, typically within a few milliseconds, and the
+      session's response time does not wait for the disk;
+    * ``"record"``: fsync inside ``write``, before it returns (strictest, slowest);
+    * ``"none"``: never (tests, scratch runs).
+    """
+
+    def __init__(self, path: str | os.PathLike[str], *, sync: str = "background") -> None:
+        if sync not in {"background", "record", "none"}:
+            raise JournalError(
+                f"unknown journal sync mode {sync!r}", hint="background, record, none"
+            )
         self.path = Path(path)
-        self.durable = durable
+        self.sync = sync
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file: IO[str] | None = self.path.open("a", encoding="utf-8")
         self.records_written = 0
+        self.records_synced = 0
+        self._pending = threading.Condition()
+        self._stopping = False
+        self._syncer: threading.Thread | None = None
+        if sync == "background":
+            self._syncer = threading.Thread(
+                target=self._sync_loop, name="journal-fsync", daemon=True
+            )
+            self._syncer.start()
 
     def write(self, record: Mapping[str, Any]) -> None:
-        """Append one record; it is on disk when this returns (if ``durable``)."""
+        """Append one record (flushed before returning; fsynced as ``sync`` says)."""
         if self._file is None:
             raise JournalError(f"journal {self.path} is closed")
-        self._file.write(json.dumps(record, ensure_ascii=False, separators=(",", ":")) + "\n")
-        self._file.flush()
-        if self.durable:
-            os.fsync(self._file.fileno())
-        self.records_written += 1
+        line = json.dumps(record, ensure_ascii=False, separators=(",", ":"), default=str) + "\n"
+        with self._pending:
+            self._file.write(line)
+            self._file.flush()
+            self.records_written += 1
+            if self.sync == "record":
+                os.fsync(self._file.fileno())
+                self.records_synced = self.records_written
+            elif self.sync == "background":
+                self._pending.notify()
+
+    def _sync_loop(self) -> None:
+        while True:
+            with self._pending:
+                while self.records_synced == self.records_written and not self._stopping:
+                    self._pending.wait()
+                if self._file is None:
+                    return
+                target = self.records_written
+                fileno = self._file.fileno()
+                stopping = self._stopping
+            os.fsync(fileno)
+            with self._pending:
+                self.records_synced = max(self.records_synced, target)
+                self._pending.notify_all()
+                if stopping and self.records_synced == self.records_written:
+                    return
 
     def close(self) -> None:
-        if self._file is not None:
+        """Flush, fsync everything written, close. Idempotent."""
+        if self._file is None:
+            return
+        if self._syncer is not None:
+            with self._pending:
+                self._stopping = True
+                self._pending.notify_all()
+            self._syncer.join()
+            self._syncer = None
+        with self._pending:
+            if self.sync != "none" and self.records_synced < self.records_written:
+                os.fsync(self._file.fileno())
+                self.records_synced = self.records_written
             self._file.close()
             self._file = None
 

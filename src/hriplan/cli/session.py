@@ -1,0 +1,299 @@
+"""``hriplan run``, ``demo``, ``replay`` and ``experiment``: sessions and the paper's evaluation."""
+
+from __future__ import annotations
+
+import asyncio
+import time
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Annotated, Any
+
+import typer
+
+from hriplan.errors import HriplanError
+from hriplan.execution.journal import Journal, JournalSink, NullJournal, TeeJournal
+from hriplan.execution.view import describe
+
+STYLES: Mapping[str, str] = {
+    "say": "bold",
+    "listen": "dim",
+    "behavior": "cyan",
+    "supervisor": "bold magenta",
+    "answer": "green",
+    "event": "yellow",
+    "replan": "blue",
+    "stop": "bold red",
+}
+
+
+class LiveView:
+    """Prints the session as it happens (a journal sink, so it sees what the journal sees)."""
+
+    def __init__(self, *, speech: bool = True, pace_s: float = 0.0) -> None:
+        from rich.console import Console
+
+        self.console = Console(highlight=False)
+        self.speech = speech
+        self.pace_s = pace_s
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        for line in describe(record, speech=self.speech):
+            self.console.print(line.text, style=STYLES.get(line.kind, ""), markup=False)
+            if self.pace_s and line.kind == "say":
+                time.sleep(self.pace_s)
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+def default_journal_path(task: str, session_hint: str) -> Path:
+    """``<user data dir>/journals/<task>-<utc time>-<hint>.jsonl``."""
+    from platformdirs import user_data_dir
+
+    stamp = time.strftime("%Y%m%dT%H%M%SZ", time.gmtime())
+    safe = "".join(ch if ch.isalnum() else "_" for ch in Path(task).stem)
+    return Path(user_data_dir("hriplan")) / "journals" / f"{safe}-{stamp}-{session_hint}.jsonl"
+
+
+def _planner(name: str, command: str | None) -> Any:
+    from hriplan.planner.backends import get_planner
+
+    if name == "cmd":
+        return get_planner("cmd", template=command)
+    return get_planner(name)
+
+
+def _print_result(outcome: Any, journal_path: Path | None) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    console = Console(highlight=False)
+    table = Table(title=f"{outcome.task}: {outcome.finish.outcome}", show_header=False)
+    table.add_row("outcome", f"{outcome.finish.outcome} ({outcome.finish.reason})")
+    table.add_row("actions executed", str(outcome.stats.actions))
+    table.add_row("replans", str(outcome.stats.replans))
+    responses = sorted(outcome.drive.response_ms)
+    if responses:
+        median = responses[len(responses) // 2]
+        table.add_row("response time", f"median {median:.3f} ms, max {responses[-1]:.2f} ms")
+    answered = [a for a in outcome.answers if a.value is not None]
+    table.add_row(
+        "answers", f"{len(answered)} given, {len(outcome.answers) - len(answered)} missed"
+    )
+    scores = outcome.scores
+    if scores:
+        for key in ("total", "max", "band", "interpretation", "summary"):
+            if key in scores and scores[key] not in (None, ""):
+                table.add_row(key, str(scores[key]))
+    else:
+        table.add_row("score", "not available (the scoring module is not installed)")
+    if journal_path is not None:
+        table.add_row("journal", str(journal_path))
+    console.print(table)
+
+
+def run_session(
+    task: str,
+    *,
+    robot: str = "sim",
+    seed: int = 0,
+    lang: str = "en",
+    planner: str = "builtin",
+    planner_cmd: str | None = None,
+    journal: Path | None = None,
+    write_journal: bool = True,
+    quiet: bool = False,
+    listen_timeout_s: float | None = None,
+    pace_s: float = 0.0,
+) -> int:
+    """Run one session with the live view; the exit code (0 completed, 1 handed over)."""
+    from hriplan.execution.session import prepare, run_on_backend, run_simulated
+
+    planner_obj = _planner(planner, planner_cmd)
+    prepared = prepare(task, lang, planner_obj)
+    journal_path = journal
+    if write_journal and journal_path is None:
+        journal_path = default_journal_path(task, f"{robot}{seed if robot == 'sim' else ''}")
+    file_sink: JournalSink = (
+        Journal(journal_path) if write_journal and journal_path else NullJournal()
+    )
+    sinks: list[JournalSink] = [file_sink]
+    if not quiet:
+        sinks.append(LiveView(speech=robot != "console", pace_s=pace_s))
+    sink = TeeJournal(*sinks)
+    try:
+        if robot == "sim":
+            outcome = run_simulated(
+                prepared, seed=seed, planner=planner_obj, planner_name=planner, journal=sink
+            )
+        elif robot == "console":
+            from hriplan.robots.console import ConsoleRobot
+
+            backend = ConsoleRobot(listen_timeout_s=listen_timeout_s or 300.0)
+            outcome = asyncio.run(
+                run_on_backend(
+                    prepared, backend, planner=planner_obj, planner_name=planner, journal=sink
+                )
+            )
+        else:
+            raise HriplanError(
+                f"unknown robot {robot!r}",
+                hint="use --robot sim or --robot console (web, ROS 2 and NAOqi have their own "
+                "commands)",
+            )
+    finally:
+        sink.close()
+    _print_result(outcome, journal_path if write_journal else None)
+    return 0 if outcome.finish.outcome != "handed_over" else 1
+
+
+def register(app: typer.Typer) -> None:
+    """Add run, demo, replay and experiment to the CLI."""
+
+    @app.command("run")
+    def run_command(
+        task: Annotated[
+            str, typer.Argument(help="Shipped task name (barthel, mmse…) or a task file.")
+        ],
+        robot: Annotated[
+            str, typer.Option(help="sim (simulated patient) or console (you play the patient).")
+        ] = "sim",
+        seed: Annotated[int, typer.Option(help="Seed of the simulated patient.")] = 0,
+        lang: Annotated[str, typer.Option(help="Session language (en, es).")] = "en",
+        planner: Annotated[str, typer.Option(help="builtin, enhsp, kairos or cmd.")] = "builtin",
+        planner_cmd: Annotated[
+            str | None,
+            typer.Option(
+                help="Command template for --planner cmd, e.g. 'ff -o {domain} -f {problem}'."
+            ),
+        ] = None,
+        journal: Annotated[
+            Path | None, typer.Option(help="Journal file (default: in the user data directory).")
+        ] = None,
+        no_journal: Annotated[
+            bool, typer.Option("--no-journal", help="Do not write a journal.")
+        ] = False,
+        quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Only the result.")] = False,
+        listen_timeout: Annotated[
+            float | None,
+            typer.Option(help="Console: seconds to wait for a typed answer (default 300)."),
+        ] = None,
+        pace: Annotated[
+            float,
+            typer.Option(help="Seconds to pause after each spoken line (to follow a simulation)."),
+        ] = 0.0,
+    ) -> None:
+        """Run one session of TASK and show it live; ends with the scored result."""
+        code = run_session(
+            task, robot=robot, seed=seed, lang=lang, planner=planner, planner_cmd=planner_cmd,
+            journal=journal, write_journal=not no_journal, quiet=quiet,
+            listen_timeout_s=listen_timeout, pace_s=pace,
+        )  # fmt: skip
+        raise typer.Exit(code)
+
+    @app.command("demo")
+    def demo_command(
+        seed: Annotated[int, typer.Option(help="Seed of the simulated patient.")] = 1,
+        lang: Annotated[str, typer.Option(help="en or es.")] = "en",
+        journal: Annotated[
+            Path | None, typer.Option(help="Journal file (default: in the user data directory).")
+        ] = None,
+        pace: Annotated[float, typer.Option(help="Seconds to pause after each spoken line.")] = 0.0,
+    ) -> None:
+        """A simulated Barthel index session, end to end, with the score."""
+        code = run_session(
+            "barthel", robot="sim", seed=seed, lang=lang, journal=journal, pace_s=pace
+        )
+        raise typer.Exit(code)
+
+    @app.command("replay")
+    def replay_command(
+        journal: Annotated[Path, typer.Argument(help="A session journal (.jsonl).")],
+    ) -> None:
+        """Re-run a session on its recorded percepts; exit 0 when it reaches the same result."""
+        from hriplan.execution.replay import replay_journal
+
+        report = replay_journal(journal)
+        typer.echo(report.summary())
+        raise typer.Exit(0 if report.ok else 1)
+
+    experiment = typer.Typer(
+        help="The paper's evaluation and long campaigns.", no_args_is_help=True
+    )
+    app.add_typer(experiment, name="experiment")
+
+    @experiment.command("table4")
+    def table4_command(
+        runs: Annotated[int, typer.Option(help="Runs per task (the paper: 10).")] = 10,
+        planner: Annotated[
+            list[str] | None,
+            typer.Option(help="Planner(s), repeatable: builtin, enhsp, kairos, cmd."),
+        ] = None,
+        planner_cmd: Annotated[
+            str | None, typer.Option(help="Command template for --planner cmd.")
+        ] = None,
+        out: Annotated[Path, typer.Option(help="Output folder.")] = Path("table4-results"),
+        task: Annotated[
+            list[str] | None, typer.Option(help="Task(s), repeatable (default: the paper's four).")
+        ] = None,
+        seed: Annotated[int, typer.Option(help="Seed of the first run.")] = 0,
+        replan: Annotated[
+            str,
+            typer.Option(
+                help="repair (plan repair, planner as fallback) or planner (every replan searched)."
+            ),
+        ] = "repair",
+    ) -> None:
+        """Every task N times with the paper's error model: Table 4 as Markdown, CSV and plots."""
+        from hriplan.experiments.table4 import TASKS, run_table4, write_outputs
+
+        if replan not in {"repair", "planner"}:
+            raise HriplanError(f"unknown --replan {replan!r}", hint="use repair or planner")
+        planners = planner or ["builtin"]
+        options: dict[str, dict[str, Any]] = {}
+        if "cmd" in planners:
+            options["cmd"] = {"template": planner_cmd}
+        table = run_table4(
+            runs=runs, tasks=task or TASKS, planners=planners, planner_options=options,
+            seed=seed, replan=replan, progress=lambda text: typer.echo(f"  done: {text}", err=True),
+        )  # fmt: skip
+        written = write_outputs(table, out)
+        typer.echo(written["text"])
+        typer.echo(f"wrote {written['markdown']}, {written['csv']}, {written['runs']}")
+        plots = written["plots"]
+        typer.echo(plots if isinstance(plots, str) else "plots: " + ", ".join(map(str, plots)))
+
+    @experiment.command("campaign")
+    def campaign_command(
+        task: Annotated[str, typer.Option(help="Task to run.")] = "barthel",
+        sessions: Annotated[int, typer.Option(help="Number of sessions.")] = 1000,
+        inject: Annotated[
+            float,
+            typer.Option(
+                help="Per-command chance of a random extra event (0: the paper's error model)."
+            ),
+        ] = 0.0,
+        seed: Annotated[int, typer.Option(help="Seed of the first session.")] = 0,
+        validate_every: Annotated[
+            int,
+            typer.Option(
+                help="Check every plan of every N-th session with the lifted validator (0: never)."
+            ),
+        ] = 10,
+    ) -> None:
+        """Many simulated sessions: throughput, crashes, unended sessions, invalid plans, memory."""
+        from hriplan.experiments.campaign import run_campaign
+
+        step = max(1, sessions // 10)
+
+        def progress(done: int) -> None:
+            if done % step == 0:
+                typer.echo(f"  {done}/{sessions}", err=True)
+
+        report = run_campaign(
+            task, sessions, seed=seed, inject=inject, validate_every=validate_every,
+            progress=progress,
+        )  # fmt: skip
+        typer.echo(report.summary())
+        bad = report.crashes or report.invalid_plans or report.bound_stops
+        raise typer.Exit(1 if bad else 0)

@@ -1,0 +1,308 @@
+"""The paper's evaluation (Table 4): every task N times in simulation, with its error model.
+
+Measured as in the paper (§4): the number of actions in the executed plan, the
+number of replanning episodes, the planning time, and the response time — the
+time from a percept arriving to the next action being dispatched to the robot,
+monitoring and replanning included — as mean ± sd over the runs.
+
+Definitions used here (written into the Markdown output too):
+
+* ``actions``: plan steps executed in the session (control steps included);
+* ``replans``: planning episodes after the first plan (each has a recorded cause);
+* ``planning (s)``: per run, the mean wall-clock time of its planning episodes
+  (the initial plan is searched afresh in every run; replans use plan repair
+  first, the planner only when repair finds nothing — ``--replan planner``
+  sends every replan to the planner);
+* ``response (ms)``: per run, the mean response time; ``response_ms_p95`` is the
+  95th percentile over every response of every run.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+import time
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from hriplan.errors import HriplanError
+from hriplan.execution.session import PreparedTask, prepare, run_simulated
+from hriplan.experiments.stats import mean, percentile, sd
+from hriplan.planner.api import Planner
+from hriplan.planner.backends import get_planner
+
+TASKS: tuple[str, ...] = ("barthel", "getupgo", "mmse", "rehab")
+TASK_TITLES: Mapping[str, str] = {
+    "barthel": "Barthel",
+    "getupgo": "Get Up & Go",
+    "mmse": "Minimental (MMSE-like)",
+    "rehab": "Rehabilitation",
+}
+CSV_COLUMNS: tuple[str, ...] = (
+    "task",
+    "planner",
+    "runs",
+    "actions_mean",
+    "actions_sd",
+    "replans_mean",
+    "replans_sd",
+    "planning_s_mean",
+    "planning_s_sd",
+    "response_ms_mean",
+    "response_ms_sd",
+    "response_ms_p95",
+)
+
+#: The paper's Table 4 (general domain, Metric-FF, 10 runs): mean, sd.
+PAPER: Mapping[str, Mapping[str, tuple[float, float]]] = {
+    "barthel": {"actions": (123.5, 8.4), "replans": (6.3, 2.8), "planning_s": (0.08, 0.01),
+                "response_ms": (281.5, 5.3)},
+    "getupgo": {"actions": (33.0, 2.7), "replans": (3.0, 0.9), "planning_s": (0.01, 0.0),
+                "response_ms": (232.5, 4.9)},
+    "mmse": {"actions": (178.2, 6.3), "replans": (8.4, 3.4), "planning_s": (0.18, 0.0),
+             "response_ms": (284.8, 7.9)},
+    "rehab": {"actions": (75.2, 6.7), "replans": (4.2, 0.9), "planning_s": (0.01, 0.0),
+              "response_ms": (242.5, 5.8)},
+}  # fmt: skip
+
+
+@dataclass(slots=True)
+class RunMetrics:
+    """One simulated session's Table 4 numbers."""
+
+    task: str
+    planner: str
+    seed: int
+    outcome: str
+    actions: int
+    replans: int
+    planning_s: float
+    response_ms: float
+    responses: list[float] = field(default_factory=list)
+    nominal_length: int = 0
+
+
+@dataclass(slots=True)
+class Table4:
+    runs: list[RunMetrics]
+    skipped: dict[str, str]
+    seconds: float
+
+    def rows(self) -> list[dict[str, Any]]:
+        """One row per (task, planner), in ``CSV_COLUMNS``."""
+        groups: dict[tuple[str, str], list[RunMetrics]] = {}
+        for run in self.runs:
+            groups.setdefault((run.task, run.planner), []).append(run)
+        rows: list[dict[str, Any]] = []
+        for (task, planner), runs in groups.items():
+            everything = [ms for run in runs for ms in run.responses]
+            rows.append(
+                {
+                    "task": task,
+                    "planner": planner,
+                    "runs": len(runs),
+                    "actions_mean": mean([r.actions for r in runs]),
+                    "actions_sd": sd([r.actions for r in runs]),
+                    "replans_mean": mean([r.replans for r in runs]),
+                    "replans_sd": sd([r.replans for r in runs]),
+                    "planning_s_mean": mean([r.planning_s for r in runs]),
+                    "planning_s_sd": sd([r.planning_s for r in runs]),
+                    "response_ms_mean": mean([r.response_ms for r in runs]),
+                    "response_ms_sd": sd([r.response_ms for r in runs]),
+                    "response_ms_p95": percentile(everything, 95.0),
+                }
+            )
+        return rows
+
+
+def run_table4(
+    *,
+    runs: int = 10,
+    tasks: Sequence[str] = TASKS,
+    planners: Sequence[str] = ("builtin",),
+    planner_options: Mapping[str, Mapping[str, Any]] | None = None,
+    seed: int = 0,
+    replan: str = "repair",
+    progress: Callable[[str], None] | None = None,
+) -> Table4:
+    """Run every task ``runs`` times with each planner, side by side on the same seeds."""
+    started = time.perf_counter()
+    results: list[RunMetrics] = []
+    skipped: dict[str, str] = {}
+    options = planner_options or {}
+    for planner_name in planners:
+        planner = get_planner(planner_name, **dict(options.get(planner_name, {})))
+        for task in tasks:
+            try:
+                prepared = prepare(task, planner=planner)
+            except HriplanError as error:
+                skipped[f"{task}/{planner_name}"] = str(error).splitlines()[0]
+                continue
+            for run in range(runs):
+                results.append(_one_run(prepared, planner, planner_name, seed + run, replan=replan))
+            if progress is not None:
+                progress(f"{task} × {runs} with {planner_name}")
+    return Table4(results, skipped, time.perf_counter() - started)
+
+
+def _one_run(
+    prepared: PreparedTask, planner: Planner, planner_name: str, seed: int, *, replan: str
+) -> RunMetrics:
+    outcome = run_simulated(
+        prepared,
+        seed=seed,
+        planner=planner,
+        planner_name=planner_name,
+        with_scores=False,
+        repair=replan == "repair",
+    )
+    planning = outcome.stats.planning_seconds
+    responses = outcome.drive.response_ms
+    return RunMetrics(
+        task=prepared.name,
+        planner=planner_name,
+        seed=seed,
+        outcome=outcome.outcome,
+        actions=outcome.stats.actions,
+        replans=outcome.stats.replans,
+        planning_s=mean(planning) if planning else 0.0,
+        response_ms=mean(responses) if responses else 0.0,
+        responses=list(responses),
+        nominal_length=prepared.nominal_length,
+    )
+
+
+# ------------------------------------------------------------------ output
+
+
+def _fmt(value: float, digits: int) -> str:
+    return "n/a" if math.isnan(value) else f"{value:.{digits}f}"
+
+
+def markdown(table: Table4) -> str:
+    """The table in the paper's layout, ours next to the paper's numbers."""
+    lines = [
+        "| test | planner | runs | actions | replans | planning (s) | response (ms) "
+        "| response p95 (ms) | paper: actions | paper: replans | paper: planning (s) "
+        "| paper: response (ms) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    nominal = {run.task: run.nominal_length for run in table.runs}
+    for row in table.rows():
+        paper = PAPER.get(row["task"], {})
+
+        def paper_cell(
+            key: str, digits: int, paper: Mapping[str, tuple[float, float]] = paper
+        ) -> str:
+            if key not in paper:
+                return "—"
+            m, s = paper[key]
+            return f"{m:.{digits}f} ± {s:.{digits}f}"
+
+        lines.append(
+            f"| {TASK_TITLES.get(row['task'], row['task'])} | {row['planner']} | {row['runs']} "
+            f"| {_fmt(row['actions_mean'], 1)} ± {_fmt(row['actions_sd'], 1)} "
+            f"| {_fmt(row['replans_mean'], 1)} ± {_fmt(row['replans_sd'], 1)} "
+            f"| {_fmt(row['planning_s_mean'], 3)} ± {_fmt(row['planning_s_sd'], 3)} "
+            f"| {_fmt(row['response_ms_mean'], 2)} ± {_fmt(row['response_ms_sd'], 2)} "
+            f"| {_fmt(row['response_ms_p95'], 2)} "
+            f"| {paper_cell('actions', 1)} | {paper_cell('replans', 1)} "
+            f"| {paper_cell('planning_s', 2)} | {paper_cell('response_ms', 1)} |"
+        )
+    lines.append("")
+    lines.append(
+        "Nominal plan lengths: "
+        + ", ".join(f"{TASK_TITLES.get(t, t)} {n}" for t, n in nominal.items())
+        + f". {len(table.runs)} sessions in {table.seconds:.1f} s (wall clock, shared machine)."
+    )
+    lines.append("")
+    lines.append(
+        "actions = plan steps executed (control steps included); replans = planning episodes "
+        "after the first plan; planning = mean wall-clock time of a run's planning episodes "
+        "(initial plan searched afresh each run; replans by plan repair, the planner as "
+        "fallback); response = time from a percept's arrival to the next robot command, "
+        "monitoring and replanning included (per-run mean, then mean ± sd over runs; p95 over "
+        "all responses)."
+    )
+    for name, why in table.skipped.items():
+        lines.append(f"\nSkipped {name}: {why}")
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(table: Table4, path: Path) -> None:
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.DictWriter(handle, fieldnames=list(CSV_COLUMNS))
+        writer.writeheader()
+        for row in table.rows():
+            writer.writerow(
+                {k: (f"{v:.6g}" if isinstance(v, float) else v) for k, v in row.items()}
+            )
+
+
+def write_runs_csv(table: Table4, path: Path) -> None:
+    columns = ["task", "planner", "seed", "outcome", "actions", "replans", "planning_s",
+               "response_ms", "nominal_length"]  # fmt: skip
+    with path.open("w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(columns)
+        for run in table.runs:
+            writer.writerow([getattr(run, c) for c in columns])
+
+
+def write_plots(table: Table4, out_dir: Path) -> list[Path] | str:
+    """Box plots of each column per task and planner; a note (str) when matplotlib is absent."""
+    try:
+        import matplotlib
+
+        matplotlib.use("Agg")
+        import matplotlib.pyplot as plt
+    except ImportError:
+        return "plots skipped: matplotlib is not installed (pip install 'hriplan[plots]')"
+    groups: dict[tuple[str, str], list[RunMetrics]] = {}
+    for run in table.runs:
+        groups.setdefault((run.task, run.planner), []).append(run)
+    if not groups:
+        return "plots skipped: no runs"
+    labels = [f"{TASK_TITLES.get(t, t)}\n{p}" for t, p in groups]
+    panels: list[tuple[str, str, Callable[[list[RunMetrics]], list[float]]]] = [
+        ("actions", "executed actions", lambda rs: [float(r.actions) for r in rs]),
+        ("replans", "replanning episodes", lambda rs: [float(r.replans) for r in rs]),
+        ("planning", "planning time per episode (s)", lambda rs: [r.planning_s for r in rs]),
+        ("response", "response time (ms, every response)",
+         lambda rs: [ms for r in rs for ms in r.responses]),
+    ]  # fmt: skip
+    written: list[Path] = []
+    figure, axes = plt.subplots(2, 2, figsize=(12, 8))
+    for axis, (_key, title, values) in zip(axes.flat, panels, strict=True):
+        data = [values(runs) or [0.0] for runs in groups.values()]
+        axis.boxplot(data)
+        axis.set_xticks(range(1, len(labels) + 1), labels, fontsize=8)
+        axis.set_title(title)
+        if _key == "response":
+            axis.set_yscale("log")
+    figure.suptitle("hriplan: Table 4 measures per task and planner")
+    figure.tight_layout()
+    path = out_dir / "table4.png"
+    figure.savefig(path, dpi=110)
+    plt.close(figure)
+    written.append(path)
+    return written
+
+
+def write_outputs(table: Table4, out_dir: Path) -> dict[str, Any]:
+    """Write table4.md, table4.csv, runs.csv and the plots; returns what was written."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    text = markdown(table)
+    (out_dir / "table4.md").write_text(text, encoding="utf-8")
+    write_csv(table, out_dir / "table4.csv")
+    write_runs_csv(table, out_dir / "runs.csv")
+    plots = write_plots(table, out_dir)
+    return {
+        "markdown": out_dir / "table4.md",
+        "csv": out_dir / "table4.csv",
+        "runs": out_dir / "runs.csv",
+        "plots": plots,
+        "text": text,
+    }
