@@ -23,7 +23,6 @@ import itertools
 import math
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
-from types import MappingProxyType
 
 from hriplan.pddl.model import (
     Action,
@@ -71,7 +70,11 @@ Bindings = Mapping[str, str]
 
 @dataclass(frozen=True, slots=True)
 class State:
-    """A world state: the true ground atoms and the defined numeric fluents."""
+    """A world state: the true ground atoms and the defined numeric fluents.
+
+    Treat ``fluents`` as read-only: the simulator builds a new dict for every
+    successor, so states never alias each other.
+    """
 
     atoms: frozenset[Atom]
     fluents: Mapping[FluentRef, float]
@@ -102,8 +105,8 @@ class State:
 
 
 def make_state(atoms: Iterable[Atom], fluents: Mapping[FluentRef, float]) -> State:
-    """A :class:`State` owning a read-only copy of ``fluents``."""
-    return State(frozenset(atoms), MappingProxyType(dict(fluents)))
+    """A :class:`State` owning its own copy of ``fluents``."""
+    return State(frozenset(atoms), dict(fluents))
 
 
 @dataclass(frozen=True, slots=True)
@@ -366,6 +369,7 @@ class PlanSimulator:
         atoms = (state.atoms - frozenset(deletes)) | frozenset(adds)
         if not updates:
             return State(atoms, state.fluents)
+        # States never share a mutable dict: every step copies (a C-level dict copy).
         fluents = dict(state.fluents)
         assigned: dict[FluentRef, float] = {}
         touched: set[FluentRef] = set()
@@ -393,7 +397,7 @@ class PlanSimulator:
                     format_fluent(fluent),
                 )
             fluents[fluent] = _update(numeric.op, current, value, fluent)
-        return State(atoms, MappingProxyType(fluents))
+        return State(atoms, fluents)
 
     def _collect(
         self,
