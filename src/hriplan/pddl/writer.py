@@ -13,6 +13,7 @@ from hriplan.pddl.model import (
     OBJECT_TYPE,
     Action,
     And,
+    AndEffect,
     Atom,
     AtomEffect,
     BinaryOp,
@@ -152,13 +153,56 @@ def _function(function: FunctionDef) -> str:
     return f"({head}) - {function.result_type}"
 
 
+_WIDTH = 96
+
+
+def _pretty_condition(condition: Condition, indent: int) -> str:
+    """``format_condition`` on one line if it fits in ``_WIDTH``, else broken per part."""
+    text = format_condition(condition)
+    if indent + len(text) <= _WIDTH:
+        return text
+    pad = "\n" + " " * (indent + 2)
+    if isinstance(condition, And | Or):
+        keyword = "and" if isinstance(condition, And) else "or"
+        parts = "".join(pad + _pretty_condition(p, indent + 2) for p in condition.parts)
+        return f"({keyword}{parts})"
+    if isinstance(condition, Imply):
+        antecedent = _pretty_condition(condition.antecedent, indent + 2)
+        consequent = _pretty_condition(condition.consequent, indent + 2)
+        return f"(imply{pad}{antecedent}{pad}{consequent})"
+    if isinstance(condition, Exists | Forall):
+        keyword = "exists" if isinstance(condition, Exists) else "forall"
+        variables = format_typed_list(condition.variables)
+        return f"({keyword} ({variables}){pad}{_pretty_condition(condition.body, indent + 2)})"
+    if isinstance(condition, Not):
+        return f"(not {_pretty_condition(condition.operand, indent + 5)})"
+    return text
+
+
+def _pretty_effect(effect: Effect, indent: int) -> str:
+    """``format_effect`` on one line if it fits in ``_WIDTH``, else broken per part."""
+    text = format_effect(effect)
+    if indent + len(text) <= _WIDTH:
+        return text
+    pad = "\n" + " " * (indent + 2)
+    if isinstance(effect, AndEffect):
+        return "(and" + "".join(pad + _pretty_effect(p, indent + 2) for p in effect.parts) + ")"
+    if isinstance(effect, ConditionalEffect):
+        condition = _pretty_condition(effect.condition, indent + 2)
+        return f"(when{pad}{condition}{pad}{_pretty_effect(effect.effect, indent + 2)})"
+    if isinstance(effect, ForallEffect):
+        variables = format_typed_list(effect.variables)
+        return f"(forall ({variables}){pad}{_pretty_effect(effect.effect, indent + 2)})"
+    return text
+
+
 def _action(action: Action) -> str:
     return "\n".join(
         (
             f"  (:action {action.name}",
             f"    :parameters ({format_typed_list(action.parameters)})",
-            f"    :precondition {format_condition(action.precondition)}",
-            f"    :effect {format_effect(action.effect)})",
+            f"    :precondition {_pretty_condition(action.precondition, 18)}",
+            f"    :effect {_pretty_effect(action.effect, 12)})",
         )
     )
 
@@ -199,7 +243,7 @@ def write_problem(problem: Problem) -> str:
         for init in problem.init_numeric
     )
     lines.append("  )")
-    lines.append(f"  (:goal {format_condition(problem.goal)})")
+    lines.append(f"  (:goal {_pretty_condition(problem.goal, 9)})")
     if problem.metric is not None:
         expression = format_expression(problem.metric.expression)
         lines.append(f"  (:metric {problem.metric.direction} {expression})")
