@@ -89,6 +89,21 @@ def web_server(tmp_path: Path) -> Iterator[RunningServer]:
         running.stop()
 
 
+@pytest.fixture(scope="module")
+def shared_server(tmp_path_factory: pytest.TempPathFactory) -> Iterator[RunningServer]:
+    """One server for a module's browser tests (a task is prepared once per server)."""
+    pytest.importorskip("fastapi")
+    running = start_server(
+        tmp_path_factory.mktemp("shared") / "data",
+        listen_timeout_s=1.5,
+        speech_timeout_cap_s=0.15,
+    )
+    try:
+        yield running
+    finally:
+        running.stop()
+
+
 @pytest.fixture(scope="session")
 def browser() -> Iterator[Any]:
     sync_api = pytest.importorskip("playwright.sync_api")

@@ -54,12 +54,12 @@ def _open_session(server: RunningServer, console: Any, tablet: Any, patient: str
 
 
 def test_barthel_session_answered_on_the_tablet_is_scored_on_the_console(
-    web_server: RunningServer, pages: tuple[Any, Any], tmp_path: Path
+    shared_server: RunningServer, pages: tuple[Any, Any], tmp_path: Path
 ) -> None:
     console, tablet = pages
     choices, expected_total = barthel_choices()
     assert len(choices) == 10
-    live = _open_session(web_server, console, tablet, "P-0001")
+    live = _open_session(shared_server, console, tablet, "P-0001")
     screens = tmp_path / "screens"
     answered: dict[str, str] = {}
     while steps.next_turn(tablet) == "listen":
@@ -82,9 +82,9 @@ def test_barthel_session_answered_on_the_tablet_is_scored_on_the_console(
     assert rows.count() == 10
     steps.screenshot(console, screens, "console-result")
     steps.screenshot(tablet, screens, "tablet-finished")
-    stored = {a.component: a.value for a in web_server.store.answers(live.session_id)}
+    stored = {a.component: a.value for a in shared_server.store.answers(live.session_id)}
     assert stored == choices
-    console.goto(f"{web_server.base_url}/sessions/{live.session_id}/report")
+    console.goto(f"{shared_server.base_url}/sessions/{live.session_id}/report")
     assert str(expected_total) in (console.text_content("#score-total") or "")
     assert "P-0001" in (console.text_content("main") or "")
     steps.screenshot(console, screens, "report")
@@ -92,10 +92,10 @@ def test_barthel_session_answered_on_the_tablet_is_scored_on_the_console(
 
 
 def test_unanswered_item_is_repeated_after_a_replan(
-    web_server: RunningServer, pages: tuple[Any, Any], tmp_path: Path
+    shared_server: RunningServer, pages: tuple[Any, Any], tmp_path: Path
 ) -> None:
     console, tablet = pages
-    live = _open_session(web_server, console, tablet, "P-0002")
+    live = _open_session(shared_server, console, tablet, "P-0002")
     assert steps.next_turn(tablet) == "listen"
     first_component = live.component
     first_question = tablet.text_content("#act-text")
@@ -111,7 +111,7 @@ def test_unanswered_item_is_repeated_after_a_replan(
     steps.screenshot(tablet, tmp_path / "screens", "tablet-repeat")
     value = steps.options_shown(tablet)[0][0]
     steps.tap(tablet, value)
-    stored = web_server.store.answers(live.session_id)
+    stored = shared_server.store.answers(live.session_id)
     attempts = [(a.component, a.value, a.attempt) for a in stored]
     assert attempts[:2] == [(first_component, None, 1), (first_component, value, 2)]
     console.click("#btn-stop")
@@ -119,10 +119,10 @@ def test_unanswered_item_is_repeated_after_a_replan(
 
 
 def test_patient_absent_is_recovered(
-    web_server: RunningServer, pages: tuple[Any, Any], tmp_path: Path
+    shared_server: RunningServer, pages: tuple[Any, Any], tmp_path: Path
 ) -> None:
     console, tablet = pages
-    live = _open_session(web_server, console, tablet, "P-0003")
+    live = _open_session(shared_server, console, tablet, "P-0003")
     assert steps.next_turn(tablet) == "listen"
     component = live.component
     console.click("#inject-absent")
@@ -147,14 +147,14 @@ def test_patient_absent_is_recovered(
 
 
 def test_second_tablet_without_the_code_sees_nothing(
-    web_server: RunningServer, browser: Any, pages: tuple[Any, Any]
+    shared_server: RunningServer, browser: Any, pages: tuple[Any, Any]
 ) -> None:
     console, tablet = pages
-    live = _open_session(web_server, console, tablet, "P-0004")
+    live = _open_session(shared_server, console, tablet, "P-0004")
     assert steps.next_turn(tablet) == "listen"
     question = tablet.text_content("#act-text") or ""
     stranger = browser.new_context().new_page()
-    stranger.goto(web_server.base_url + "/tablet")
+    stranger.goto(shared_server.base_url + "/tablet")
     assert stranger.locator("#tablet").count() == 0
     assert question not in (stranger.content())
     close_code = stranger.evaluate(
@@ -170,7 +170,7 @@ def test_second_tablet_without_the_code_sees_nothing(
     assert "not valid" in (stranger.text_content("main") or "")
     assert stranger.locator("#tablet").count() == 0
     # The console's pages need a clinician: the stranger is sent to sign in.
-    stranger.goto(f"{web_server.base_url}/sessions/{live.session_id}")
+    stranger.goto(f"{shared_server.base_url}/sessions/{live.session_id}")
     assert stranger.url.endswith("/login")
     stranger.context.close()
     console.click("#btn-stop")

@@ -4,6 +4,7 @@ checked by the model's own checker, and previewed as the dialogue of their nomin
 
 from __future__ import annotations
 
+import functools
 import re
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -135,8 +136,12 @@ def _issue_of(error: HriplanError) -> Issue:
     )
 
 
+@functools.lru_cache(maxsize=64)
 def check_text(text: str, lang: str) -> CheckReport:
-    """Load, check, compile and plan ``text``; every problem is an ``Issue`` with its place."""
+    """Load, check, compile and plan ``text``; every problem is an ``Issue`` with its place.
+
+    Pure in its arguments, so results are cached (the editor re-checks on every pause).
+    """
     from hriplan.model.checks import check_task
     from hriplan.model.compiler import compile_task
 
