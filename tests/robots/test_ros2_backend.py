@@ -1,0 +1,173 @@
+"""The ROS 2 back end against a separate rclpy robot stand-in process on loopback."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+pytest.importorskip("rclpy", reason="the ROS 2 extra is not installed: pip install 'hriplan[ros2]'")
+
+from hriplan.errors import RobotError
+from hriplan.execution.journal import Journal, read_journal
+from hriplan.execution.session import PreparedTask, prepare, run_on_backend
+from hriplan.robots.ros2 import Ros2Robot, decode_percept
+
+STANDIN = Path(__file__).resolve().parent / "standins" / "ros2_robot.py"
+
+# The patient's answers: every Barthel item, so the expected score is known.
+# (No "independent" where the item also has a "dependent" option: the model's
+# judge currently matches "dependent" inside "independent"; reported.)
+ANSWERS = {
+    "feeding_a1": "needs_help",
+    "bathing_a1": "dependent",
+    "grooming_a1": "independent",
+    "dressing_a1": "needs_help",
+    "bowels_a1": "continent",
+    "bladder_a1": "occasional_accident",
+    "toilet_a1": "needs_help",
+    "transfers_a1": "minor_help",
+    "mobility_a1": "walks_with_help",
+    "stairs_a1": "unable",
+}
+
+
+@pytest.fixture(autouse=True)
+def _loopback(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setenv("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    # One DDS domain per test run, so parallel runs on one machine do not meet.
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(10 + os.getpid() % 100))
+
+
+@pytest.fixture(scope="module")
+def barthel() -> PreparedTask:
+    return prepare("barthel")
+
+
+def expected_points(prepared: PreparedTask, answers: dict[str, str]) -> float:
+    total = 0.0
+    for act_name, value in answers.items():
+        act = prepared.compiled.act(act_name)
+        assert act.answer is not None
+        total += next(o.points for o in act.answer.options if o.id == value)
+    return total
+
+
+def start_standin(tmp_path: Path, *extra: str) -> tuple[subprocess.Popen[bytes], Path]:
+    answers = tmp_path / "answers.json"
+    answers.write_text(json.dumps(ANSWERS))
+    log = tmp_path / "standin.jsonl"
+    process = subprocess.Popen(
+        [sys.executable, str(STANDIN), "--answers", str(answers), "--log", str(log), *extra],
+        stdout=subprocess.PIPE,
+    )
+    assert process.stdout is not None
+    assert process.stdout.readline().strip() == b"ready"
+    return process, log
+
+
+@pytest.fixture
+def standin_process() -> Iterator[list[subprocess.Popen[bytes]]]:
+    processes: list[subprocess.Popen[bytes]] = []
+    yield processes
+    for process in processes:
+        if process.poll() is None:
+            process.terminate()
+            process.wait(timeout=10)
+
+
+def latencies_ms(log: Path) -> list[float]:
+    records = [json.loads(line) for line in log.read_text().splitlines()]
+    return [
+        (r["arrived_ns"] - r["after_terminal_ns"]) / 1e6
+        for r in records
+        if r.get("after_terminal_ns")
+    ]
+
+
+def test_barthel_session_over_ros2_with_a_person_lost_replan(
+    barthel: PreparedTask, tmp_path: Path, standin_process: list[subprocess.Popen[bytes]]
+) -> None:
+    process, log = start_standin(tmp_path, "--lose-at-listen", "3")
+    standin_process.append(process)
+    backend = Ros2Robot(connect_timeout_s=15.0)
+    journal_path = tmp_path / "session.jsonl"
+    with Journal(journal_path) as journal:
+        outcome = asyncio.run(run_on_backend(barthel, backend, journal=journal))
+
+    assert outcome.outcome == "completed", outcome.finish.reason
+    causes = [episode.cause for episode in outcome.stats.planning[1:]]
+    assert any("person_lost" in cause for cause in causes), causes
+    points = {a.act: dict(a.extra).get("points") for a in outcome.answers if a.value is not None}
+    assert points == {act: expected_points(barthel, {act: value}) for act, value in ANSWERS.items()}
+    assert sum(p for p in points.values() if p is not None) == expected_points(barthel, ANSWERS)
+    if outcome.scores is not None:
+        assert outcome.scores.get("total") == expected_points(barthel, ANSWERS)
+    # the stand-in's malformed and unknown messages were logged and ignored
+    assert backend.dropped_messages == 1
+    assert outcome.stats.ignored_percepts >= 1
+    contents = read_journal(journal_path)
+    assert contents.ended
+    lat = latencies_ms(log)
+    assert len(lat) > 50
+    median = statistics.median(lat)
+    print(
+        f"\nROS 2 percept -> next command across processes: median {median:.2f} ms, "
+        f"p90 {sorted(lat)[len(lat) * 9 // 10]:.2f} ms over {len(lat)} commands; "
+        f"in-driver median {statistics.median(outcome.drive.response_ms):.3f} ms"
+    )
+
+
+def test_absent_robot_is_a_clear_error_at_connect(barthel: PreparedTask) -> None:
+    backend = Ros2Robot(connect_timeout_s=1.0)
+    started = time.monotonic()
+    with pytest.raises(RobotError) as caught:
+        asyncio.run(run_on_backend(barthel, backend))
+    assert "absent" in caught.value.message
+    assert caught.value.hint and "bridge" in caught.value.hint
+    assert time.monotonic() - started < 10
+
+
+def test_robot_dying_mid_session_hands_over_with_the_journal_intact(
+    barthel: PreparedTask, tmp_path: Path, standin_process: list[subprocess.Popen[bytes]]
+) -> None:
+    process, _ = start_standin(tmp_path, "--crash-after", "25")
+    standin_process.append(process)
+    backend = Ros2Robot(connect_timeout_s=15.0, heartbeat_timeout_s=0.5, reconnect_attempts=3)
+    journal_path = tmp_path / "session.jsonl"
+    started = time.monotonic()
+    with Journal(journal_path) as journal:
+        outcome = asyncio.run(run_on_backend(barthel, backend, journal=journal))
+    assert process.wait(timeout=10) == 3
+    assert outcome.finish.handed_over, outcome.finish
+    assert "robot link lost" in outcome.finish.reason or "disconnected" in outcome.finish.reason
+    assert time.monotonic() - started < 30
+    contents = read_journal(journal_path)
+    assert contents.ended and not contents.torn_tail
+    answered = [a for a in contents.answers if a.get("value") is not None]
+    assert answered, "answers given before the crash are in the journal"
+    assert contents.of_type("end")[0]["outcome"] == outcome.finish.outcome
+
+
+@pytest.mark.parametrize(
+    ("payload", "expected"),
+    [
+        ("{not json", None),
+        ("[1, 2]", None),
+        ('{"type": "answer", "command_id": 4, "value": "yes"}', "answer"),
+        ('{"type": "teleport", "command_id": 4}', "unknown"),
+        ('{"type": "answer", "command_id": 4}', "unknown"),
+    ],
+)
+def test_payload_decoding_never_raises(payload: str, expected: str | None) -> None:
+    percept: Any = decode_percept(payload)
+    assert (percept.kind if percept is not None else None) == expected
