@@ -321,3 +321,26 @@ def test_every_visible_ipc_file_parses(domain_path: Path, problem_path: Path) ->
         problem = load_problem(problem_path, domain)
     assert domain.actions and problem.goal is not None
     assert problem.source == str(problem_path)
+
+
+def test_real_literal_in_an_action_cost_slot_warns() -> None:
+    text = (
+        "(define (domain r) (:requirements :typing :action-costs) (:types city)\n"
+        " (:predicates (at ?c - city)) (:functions (total-cost) - number (c ?a - city))\n"
+        " (:action go :parameters (?a - city) :effect (and (at ?a) (increase (total-cost) 1.0))))"
+    )
+    with pytest.warns(PddlWarning, match=r"<string>:3:82: '1.0' in an integer slot"):
+        domain = parse_domain(text)
+    effect = domain.actions[0].effect
+    assert isinstance(effect, AndEffect)
+    assert effect.parts[1] == NumericEffect("increase", FluentRef("total-cost"), Number(1.0))
+    problem_text = (
+        "(define (problem q) (:domain r) (:objects a - city)"
+        " (:init (= (total-cost) 0) (= (c a) 2.5)) (:goal (at a)))"
+    )
+    with pytest.warns(PddlWarning, match="'2.5' in an integer slot"):
+        problem = parse_problem(problem_text, domain)
+    assert problem.init_numeric[1] == NumericInit(FluentRef("c", ("a",)), 2.5)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # numeric fluents make reals legitimate
+        parse_domain(text.replace(":action-costs", ":action-costs :numeric-fluents"))

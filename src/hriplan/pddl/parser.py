@@ -362,6 +362,8 @@ class _Builder:
         self.checked = True
         self.used_features: dict[str, int] = {}
         self.in_metric = False
+        # :action-costs without :numeric-fluents: costs are meant to be integers.
+        self.integer_costs = False
 
     # -- errors -------------------------------------------------------------
 
@@ -400,6 +402,23 @@ class _Builder:
         if not isinstance(node, _List):
             self.syntax(f"expected {what} in parentheses, found '{node.text}'", node)
         return node
+
+    def check_integer_slot(self, node: _Node) -> None:
+        """Warn for ``1.0`` (or ``2.5``) where :action-costs expects an integer cost."""
+        if not self.integer_costs or not isinstance(node, _Sym) or not _is_number(node.text):
+            return
+        text = node.text
+        if text.lstrip("+").isdigit():
+            return
+        value = float(text)
+        if value.is_integer() and value >= 0:
+            self.warn(f"'{text}' in an integer slot (:action-costs); read as {int(value)}", node)
+        else:
+            self.warn(
+                f"'{text}' in an integer slot (:action-costs expects non-negative integers); "
+                "accepted as a real number",
+                node,
+            )
 
     def requirements(self, node: _List) -> tuple[str, ...]:
         result: list[str] = []
@@ -811,6 +830,7 @@ class _Builder:
                 target = _bare_call(target)
             fluent = self.fluent(target, scope)
             operator: AssignOperator = head  # type: ignore[assignment]
+            self.check_integer_slot(items[2])
             return NumericEffect(operator, fluent, self.expression(items[2], scope))
         if head in _CONNECTIVES or head in _COMPARISONS:
             self.syntax(
@@ -819,6 +839,11 @@ class _Builder:
                 "conditions go in :precondition or inside (when condition effect)",
             )
         return AtomEffect(self.atom(node, scope))
+
+
+def _integer_costs(requirements: Iterable[str]) -> bool:
+    enabled = {f for r in requirements for f in _REQUIREMENT_FEATURES.get(r, ())}
+    return ":action-costs" in enabled and ":numeric-fluents" not in enabled
 
 
 def _bare_call(sym: _Sym) -> _List:
@@ -905,6 +930,7 @@ class _DomainBuilder(_Builder):
         if ":requirements" in single:
             self.context = "(:requirements)"
             requirements = self.requirements(single[":requirements"])
+            self.integer_costs = _integer_costs(requirements)
         types = self.types(single.get(":types"))
         constants = self.constants(single.get(":constants"))
         predicates = self.predicate_defs(single.get(":predicates"))
@@ -1127,6 +1153,7 @@ class _ProblemBuilder(_Builder):
             self.objects = None
         else:
             self.hierarchy = TypeHierarchy(domain.types)
+            self.integer_costs = _integer_costs(domain.requirements)
             self.predicates = {p.name: p for p in domain.predicates}
             self.functions = {f.name: f for f in domain.functions}
             self.objects = {c.name: c.types for c in domain.constants}
@@ -1231,6 +1258,7 @@ class _ProblemBuilder(_Builder):
                         and target.items
                         and type(target.items[0]) is _Sym
                         and _NUMBER_RE.fullmatch(value_node.text)
+                        and not (self.integer_costs and not value_node.text.isdigit())
                     ):
                         name = target.items[0].text  # type: ignore[union-attr]
                         function = functions.get(name)
@@ -1249,6 +1277,7 @@ class _ProblemBuilder(_Builder):
                 target = self.list_node(fact.items[1], "a function term")
                 fluent = self.fluent(target, {})
                 value_node = fact.items[2]
+                self.check_integer_slot(value_node)
                 value = self.init_value(value_node)
                 previous = values.get(fluent)
                 if previous is not None:
