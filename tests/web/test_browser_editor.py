@@ -85,12 +85,15 @@ def test_editor_error_next_to_field_then_fixed_task_plays(
     console.goto(base + "/console")
     steps.register_patient(console, "P-ED1")
     session_id, code = steps.create_session(console, "P-ED1", "mood-check")
-    tablet = browser.new_context(viewport={"width": 800, "height": 1280}).new_page()
+    # A phone-sized screen this time (the session tests use a tablet-sized one).
+    tablet = browser.new_context(viewport={"width": 390, "height": 844}).new_page()
     steps.pair_tablet(tablet, base, code)
     steps.start(console)
     answers = {"Did you sleep well last night?": "yes", "Do you enjoy your meals?": "no"}
     while steps.next_turn(tablet) == "listen":
         question = (tablet.text_content("#act-text") or "").strip()
+        if question == "Did you sleep well last night?":
+            steps.screenshot(tablet, tmp_path / "screens", "phone-question")
         steps.tap(tablet, answers[question])
     assert steps.wait_final(console) == "finished"
     console.wait_for_selector("#score-total")

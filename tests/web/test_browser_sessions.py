@@ -12,7 +12,7 @@ import pytest
 from . import browser_steps as steps
 from .conftest import RunningServer
 
-pytest.importorskip("playwright")
+PlaywrightTimeout = pytest.importorskip("playwright.sync_api").TimeoutError
 
 
 def barthel_choices() -> tuple[dict[str, str], int]:
@@ -146,7 +146,7 @@ def test_patient_absent_is_recovered(
     assert steps.wait_final(console) == "stopped"
 
 
-def test_second_tablet_without_the_code_sees_nothing(
+def test_second_tablet_without_the_code_sees_nothing_and_pause_holds(
     shared_server: RunningServer, browser: Any, pages: tuple[Any, Any]
 ) -> None:
     console, tablet = pages
@@ -173,5 +173,24 @@ def test_second_tablet_without_the_code_sees_nothing(
     stranger.goto(f"{shared_server.base_url}/sessions/{live.session_id}")
     assert stranger.url.endswith("/login")
     stranger.context.close()
+    # Pause holds the next command; resume lets the session go on.
+    console.click("#btn-pause")
+    console.wait_for_function("document.getElementById('status').textContent === 'paused'")
+    tablet.wait_for_function(
+        "document.getElementById('state-line').textContent.includes('paused')"
+    )
+    answered_component = live.component
+    steps.tap(tablet, steps.options_shown(tablet)[0][0])
+    with pytest.raises(PlaywrightTimeout):
+        steps.next_turn(tablet, timeout_ms=2000)
+    assert live.component == answered_component
+    console.click("#btn-resume")
+    assert steps.next_turn(tablet) == "listen"
+    assert live.component != answered_component
+    # "I need help" reaches the console as an alert.
+    tablet.click("#help")
+    console.wait_for_function(
+        "document.getElementById('alerts').textContent.includes('I need help')"
+    )
     console.click("#btn-stop")
     assert steps.wait_final(console) == "stopped"

@@ -26,6 +26,7 @@ from hriplan.robots.base import (
     BatteryLow,
     CallSupervisor,
     Command,
+    DoctorRequested,
     Listen,
     Percept,
     PersonDetected,
@@ -309,6 +310,8 @@ class LiveSession:
         self.publish()
 
     def _on_tablet_event(self, percept: Percept) -> None:
+        if isinstance(percept, DoctorRequested):
+            self.alerts.append("the patient pressed \"I need help\"")
         self._log("alert", f"patient pressed: {percept.kind}")
 
     def on_journal(self, record: Mapping[str, Any]) -> None:

@@ -62,6 +62,7 @@
     $("now-text").textContent = state.text || "";
     $("n-actions").textContent = state.actions;
     $("n-replans").textContent = state.replans.length;
+    fillList($("alerts"), state.alerts, function (li, text) { li.textContent = "⚠ " + text; });
     fillList($("plan"), state.plan_ahead, function (li, step) { li.textContent = step; });
     fillList($("replans"), state.replans, function (li, r) {
       li.className = "replan";
