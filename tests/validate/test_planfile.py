@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import random
 from pathlib import Path
 
 import pytest
@@ -88,3 +89,25 @@ def test_round_trip_with_format_plan_and_file(tmp_path: Path) -> None:
 
 def test_empty_plan() -> None:
     assert parse_plan_text("; nothing to do\n") == ()
+
+
+def test_random_text_raises_only_plan_format_errors() -> None:
+    rng = random.Random(7)
+    alphabet = "()[]:;. \t\n0123456789abcXYZ-step"
+    seeds = ["(a b)\n(c d)\n", "0.000: (a b) [1]\n", "step    0: A B\n        1: C\n"]
+    for _ in range(2000):
+        base = rng.choice(seeds)
+        chars = list(base)
+        for _ in range(rng.randint(1, 4)):
+            position = rng.randrange(len(chars) + 1)
+            if chars and rng.random() < 0.5:
+                del chars[min(position, len(chars) - 1)]
+            else:
+                chars.insert(position, rng.choice(alphabet))
+        text = "".join(chars)
+        try:
+            steps = parse_plan_text(text, source="fuzz.txt")
+        except PlanFormatError as error:
+            assert str(error).startswith("fuzz.txt:")
+            continue
+        assert all(step.name and step.name == step.name.lower() for step in steps)
