@@ -1,8 +1,12 @@
 """PDDL 2.1 text -> lifted model (:mod:`hriplan.pddl.model`).
 
-Two stages: a reader (one compiled regex, ``;`` comments, parenthesis
-balance) builds a tree of symbols and lists that remember their offsets; a
-builder walks the tree into model objects and checks names, arities and types.
+Two stages: a reader (per line: cut the ``;`` comment, split around
+parentheses; then check their balance) builds a tree of symbols and lists that
+remember their token index; a builder walks the tree into model objects and
+checks names, arities and types. Token indices become line:col (one compiled
+regex re-scans the one line) only when an error, a warning or an action's
+location needs them. Well-formed arguments and initial facts take a fast path;
+anything unusual takes the checked path, which raises the precise error.
 
 Lenient where IPC files are sloppy (a :class:`PddlWarning` is issued): a
 missing or incomplete ``:requirements``, n-ary ``+``/``*``, ``total-time`` in a
