@@ -36,7 +36,7 @@ from hriplan.robots.base import (
     ShowOptions,
     StopPressed,
 )
-from hriplan.web import auth, runner
+from hriplan.web import auth, catalog, runner
 from hriplan.web.config import WebConfig
 from hriplan.web.storage import FINAL_STATUSES, Store, utcnow
 from hriplan.web.tablet import TabletAnswer, TabletBackend
@@ -106,6 +106,7 @@ class LiveSession:
         )
         self.control = runner.SessionControl()
         self.core: Any = None  # the executor's SessionCore while the session runs
+        self.compiled: Any = None  # the CompiledTask, to tell the plan ahead as dialogue
 
     # ----------------------------------------------------------- controls
     @property
@@ -341,9 +342,22 @@ class LiveSession:
         self.publish()
 
     def _refresh_plan(self) -> None:
+        """The plan ahead as the dialogue it will produce (raw steps if it cannot be told)."""
         core = self.core
-        if core is not None:
-            self.plan_ahead = [str(step) for step in core.plan[core.position :]]
+        if core is None:
+            return
+        steps = list(core.plan[core.position : core.position + PLAN_AHEAD_SHOWN])
+        if self.compiled is not None:
+            try:
+                turns = catalog.dialogue_lines(self.compiled.explain(steps, self.language))
+            except Exception:  # a view must never break the session
+                turns = ()
+            if turns:
+                self.plan_ahead = [
+                    f"{t['speaker']}: {t['text']}" if t["speaker"] else t["text"] for t in turns
+                ]
+                return
+        self.plan_ahead = [str(step) for step in steps]
 
     # ------------------------------------------------------------- running
     async def _drive(self) -> None:

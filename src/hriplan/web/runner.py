@@ -169,6 +169,7 @@ async def run_session(live: LiveSession) -> Outcome:
             prepared, planner, journal=journal, limits=limits, planner_timeout_s=PLANNER_TIMEOUT_S
         )
         live.core = core
+        live.compiled = prepared.compiled
         drive = await run_realtime(core, backend)
         scores = score(prepared, core.answers)
         outcome = SessionOutcome(
