@@ -495,3 +495,17 @@ def test_every_error_is_a_hriplan_error_and_prints_one_block() -> None:
     assert str(error) == (
         "d.pddl:9:36: undefined predicate 'raod'\n  in (:action move)\n  hint: did you mean 'road'?"
     )
+
+
+def test_absurd_nesting_is_a_syntax_error_not_a_recursion_error() -> None:
+    deep = "(and " * 5000 + ")" * 5000
+    error = _domain_error(f"(define (domain d)\n (:action a :parameters () :precondition {deep}))")
+    assert isinstance(error, PddlSyntaxError)
+    assert error.message == "lists are nested more than 200 deep"
+    assert error.line == 2
+
+
+def test_nesting_below_the_limit_parses() -> None:
+    deep = "(and " * 190 + ")" * 190
+    domain = parse_domain(f"(define (domain d) (:action a :parameters () :precondition {deep}))")
+    assert domain.actions[0].name == "a"

@@ -83,6 +83,9 @@ _NUMBER_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
 
 TOTAL_TIME = "total-time"
 TOTAL_COST = "total-cost"
+# Deeper nesting is refused so that the recursive builder (and every later
+# recursive walk of the model) stays far from Python's recursion limit.
+MAX_DEPTH = 200
 
 _DOMAIN_SECTIONS = (
     ":requirements",
@@ -265,6 +268,13 @@ def _read(src: _Source) -> list[_Node]:
             items.append(node)
             push(node)
             items = node.items
+            if len(stack) > MAX_DEPTH:
+                raise src.error(
+                    PddlSyntaxError,
+                    f"lists are nested more than {MAX_DEPTH} deep",
+                    index,
+                    hint="no PDDL construct needs this; check the parentheses",
+                )
         elif token == ")":
             if not stack:
                 raise src.error(
