@@ -297,3 +297,47 @@ def test_existential_quantifier_ranges_over_objects_and_constants() -> None:
     assert report.unmet_condition == (
         "(or (exists (?i - item) (and (have ?i) (red ?i))) (have spare))"
     )
+
+
+IMPLY_DOMAIN = """
+(define (domain gate)
+  (:requirements :typing :disjunctive-preconditions :negative-preconditions :numeric-fluents
+                 :conditional-effects)
+  (:types door)
+  (:predicates (open ?d - door) (locked ?d - door) (alarm))
+  (:functions (level) (cost))
+  (:action pass
+    :parameters (?d - door)
+    :precondition (and (imply (locked ?d) (open ?d)) (or (open ?d) (> (level) 2)))
+    :effect (and (forall (?o - door) (when (open ?o) (and (not (open ?o)) (increase (level) 1))))
+                 (alarm))))
+"""
+
+
+def test_imply_or_and_forall_when() -> None:
+    domain = parse_domain(IMPLY_DOMAIN)
+    text = (
+        "(define (problem p) (:domain gate) (:objects d1 d2 d3 - door)"
+        " (:init (locked d1) (open d2) (open d3) (= (level) 0))"
+        " (:goal (alarm)) (:metric minimize (cost)))"
+    )
+    problem = parse_problem(text, domain)
+    simulator = PlanSimulator(domain, problem)
+    start = simulator.initial_state()
+    failure = simulator.check(start, PlanStep("pass", ("d1",)))
+    assert failure is not None and failure.condition == "(open d1)"  # the implication's consequent
+    assert simulator.check(start, PlanStep("pass", ("d2",))) is None
+    after = _apply(simulator, start, PlanStep("pass", ("d2",)))
+    # both open doors closed, each adding 1 (all read the state before the step)
+    assert after.value("level") == 2
+    assert not after.holds("open", "d2") and not after.holds("open", "d3")
+    failure = simulator.check(after, PlanStep("pass", ("d3",)))
+    assert failure is not None
+    assert failure.condition == "(or (open d3) (> (level) 2)) where (level) = 2"
+    report = validate_plan(domain, problem, (PlanStep("pass", ("d2",)),))
+    assert report.valid and report.metric_value is None  # (cost) is never defined
+    assert report.final_state.describe().splitlines() == [
+        "(alarm)",
+        "(locked d1)",
+        "(= (level) 2)",
+    ]

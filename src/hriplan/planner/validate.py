@@ -349,7 +349,7 @@ class PlanSimulator:
         if isinstance(condition, Not) and isinstance(condition.operand, Not):
             return self._unmet(condition.operand.operand, state, bindings)
         text = format_condition(substitute(condition, bindings))
-        if isinstance(condition, Comparison):
+        if not isinstance(condition, Atom | Equals):
             values = [
                 f"{format_fluent(f)} = {format_number(state.fluents[f])}"
                 for f in _fluents_in(condition, bindings)
@@ -490,17 +490,24 @@ def _update(op: str, current: float, value: float, fluent: FluentRef) -> float:
     return result
 
 
-def _fluents_in(condition: Comparison, bindings: Bindings) -> list[FluentRef]:
+def _fluents_in(condition: Condition, bindings: Bindings) -> list[FluentRef]:
+    """The ground fluents a condition reads, in order (those under a quantifier excluded)."""
     found: list[FluentRef] = []
-    pending: list[Expression] = [condition.left, condition.right]
+    pending: list[Condition | Expression] = [condition]
     while pending:
-        expression = pending.pop(0)
-        if isinstance(expression, FluentRef):
-            found.append(_ground_fluent(expression, bindings))
-        elif isinstance(expression, BinaryOp):
-            pending.extend((expression.left, expression.right))
-        elif isinstance(expression, Negate):
-            pending.append(expression.operand)
+        item = pending.pop(0)
+        if isinstance(item, FluentRef):
+            fluent = _ground_fluent(item, bindings)
+            if not any(arg.startswith("?") for arg in fluent.args):
+                found.append(fluent)
+        elif isinstance(item, BinaryOp | Comparison):
+            pending.extend((item.left, item.right))
+        elif isinstance(item, Negate | Not):
+            pending.append(item.operand)
+        elif isinstance(item, And | Or):
+            pending.extend(item.parts)
+        elif isinstance(item, Imply):
+            pending.extend((item.antecedent, item.consequent))
     return found
 
 
