@@ -44,3 +44,16 @@ def test_pairing_codes_are_six_digits() -> None:
     codes = {auth.new_pairing_code() for _ in range(50)}
     assert all(len(code) == 6 and code.isdigit() for code in codes)
     assert len(codes) > 40
+
+
+def test_login_throttle_blocks_after_repeated_failures() -> None:
+    throttle = auth.LoginThrottle(max_failures=3, window_s=100, lockout_s=10)
+    for moment in (0.0, 1.0):
+        throttle.failed("dr", now=moment)
+    assert not throttle.blocked("dr", now=2.0)
+    throttle.failed("dr", now=2.0)
+    assert throttle.blocked("dr", now=3.0)
+    assert not throttle.blocked("dr", now=13.0)  # lockout over
+    assert not throttle.blocked("other", now=3.0)
+    throttle.succeeded("dr")
+    assert not throttle.blocked("dr", now=3.5)

@@ -7,7 +7,6 @@ import logging
 import secrets
 from collections.abc import AsyncIterator, Awaitable, Callable
 from contextlib import asynccontextmanager
-from datetime import timedelta
 from pathlib import Path
 from typing import Annotated, Any
 from urllib.parse import urlsplit
@@ -16,18 +15,19 @@ from fastapi import Depends, FastAPI, HTTPException, Request, WebSocket, WebSock
 from fastapi.responses import HTMLResponse, JSONResponse, RedirectResponse, Response
 from fastapi.staticfiles import StaticFiles
 from fastapi.templating import Jinja2Templates
-from pydantic import BaseModel, Field
+from pydantic import BaseModel, Field, ValidationError
 from starlette.concurrency import run_in_threadpool
 
 from hriplan.errors import HriplanError
 from hriplan.web import auth, catalog
 from hriplan.web.config import WebConfig
 from hriplan.web.live import SessionManager
-from hriplan.web.storage import Clinician, StorageError, Store, utcnow
+from hriplan.web.storage import Clinician, StorageError, Store
 
 log = logging.getLogger("hriplan.web")
 
 PACKAGE_DIR = Path(__file__).resolve().parent
+REQUEST_SLACK_BYTES = 64 * 1024  # form fields and multipart framing around an upload
 UNSAFE_METHODS = frozenset({"POST", "PUT", "PATCH", "DELETE"})
 SETUP_TOKEN_SETTING = "setup_token_digest"
 
@@ -127,12 +127,18 @@ async def require_csrf(request: Request) -> None:
     """Refuse a state-changing request without the browser's CSRF token."""
     if request.method not in UNSAFE_METHODS:
         return
+    config: WebConfig = request.app.state.config
+    length = request.headers.get("content-length", "")
+    if length.isdigit() and int(length) > config.max_upload_bytes + REQUEST_SLACK_BYTES:
+        raise HTTPException(
+            status_code=413,
+            detail=f"the request is too large (limit {config.max_upload_bytes // 1024} KiB)",
+        )
     _check_origin(request.headers.get("origin"), request.headers.get("host"))
     given = request.headers.get("x-csrf-token")
     if given is None:
         content_type = request.headers.get("content-type", "")
         if content_type.startswith(("application/x-www-form-urlencoded", "multipart/")):
-            config: WebConfig = request.app.state.config
             form = await request.form(max_part_size=config.max_upload_bytes + 1)
             field = form.get("csrf_token")
             given = field if isinstance(field, str) else None
@@ -153,6 +159,7 @@ def build_app(config: WebConfig) -> FastAPI:
     signer = auth.CookieSigner(store.secret_key())
     manager = SessionManager(store, config)
     templates = Jinja2Templates(directory=str(PACKAGE_DIR / "templates"))
+    throttle = auth.LoginThrottle()
 
     @asynccontextmanager
     async def lifespan(_app: FastAPI) -> AsyncIterator[None]:
@@ -279,12 +286,17 @@ def build_app(config: WebConfig) -> FastAPI:
     async def login_submit(request: Request) -> Response:
         form = await request.form()
         username, password = str(form.get("username", "")), str(form.get("password", ""))
+        if throttle.blocked(username):
+            return page(request, "login.html", status_code=429,
+                        error="too many failed sign-ins; wait a minute and try again")
         clinician = store.clinician_by_name(username)
         if clinician is None or not auth.verify_password(clinician.password_hash, password):
             if clinician is None:
                 auth.hash_password(password)  # same cost either way: no user enumeration
+            throttle.failed(username)
             return page(request, "login.html", error="wrong user name or password",
                         status_code=401)
+        throttle.succeeded(username)
         if auth.needs_rehash(clinician.password_hash):
             store.set_password_hash(clinician.id, auth.hash_password(password))
         # A fresh session (and CSRF token) at sign-in defeats session fixation.
@@ -424,7 +436,11 @@ def build_app(config: WebConfig) -> FastAPI:
             elif action == "stop":
                 await live.stop("stopped by the clinician")
             elif action == "inject":
-                body = InjectRequest.model_validate(await request.json())
+                try:
+                    body = InjectRequest.model_validate(await request.json())
+                except (ValueError, ValidationError):
+                    detail = 'expected {"event": NAME}'
+                    raise HTTPException(status_code=400, detail=detail) from None
                 await live.inject(body.event)
             elif action == "pairing":
                 code = manager.renew_pairing(live)
@@ -585,8 +601,6 @@ def build_app(config: WebConfig) -> FastAPI:
             return JSONResponse({"detail": str(error)}, status_code=409)
         return JSONResponse({"name": body.name})
 
-    app.state.pairing_ttl = timedelta(seconds=config.pairing_code_ttl_s)
-    app.state.started_at = utcnow()
     return app
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 import hashlib
 import hmac
 import secrets
+import time
 from dataclasses import dataclass
 
 from argon2 import PasswordHasher
@@ -102,3 +103,34 @@ def new_browser_session(clinician_id: int | None = None) -> BrowserSession:
 
 def csrf_matches(expected: str, given: str | None) -> bool:
     return bool(given) and hmac.compare_digest(expected, given or "")
+
+
+class LoginThrottle:
+    """Refuses sign-in for a user name after repeated failures (slows password guessing)."""
+
+    def __init__(self, max_failures: int = 5, window_s: float = 300.0, lockout_s: float = 60.0):
+        self.max_failures = max_failures
+        self.window_s = window_s
+        self.lockout_s = lockout_s
+        self._failures: dict[str, list[float]] = {}
+
+    def _recent(self, username: str, now: float) -> list[float]:
+        recent = [t for t in self._failures.get(username, []) if now - t < self.window_s]
+        if recent:
+            self._failures[username] = recent
+        else:
+            self._failures.pop(username, None)
+        return recent
+
+    def blocked(self, username: str, now: float | None = None) -> bool:
+        now = time.monotonic() if now is None else now
+        recent = self._recent(username, now)
+        return len(recent) >= self.max_failures and now - recent[-1] < self.lockout_s
+
+    def failed(self, username: str, now: float | None = None) -> None:
+        now = time.monotonic() if now is None else now
+        self._recent(username, now)
+        self._failures.setdefault(username, []).append(now)
+
+    def succeeded(self, username: str) -> None:
+        self._failures.pop(username, None)
