@@ -29,18 +29,29 @@ STYLES: Mapping[str, str] = {
 class LiveView:
     """Prints the session as it happens (a journal sink, so it sees what the journal sees)."""
 
-    def __init__(self, *, speech: bool = True, pace_s: float = 0.0) -> None:
+    def __init__(self, *, speech: bool = True) -> None:
         from rich.console import Console
 
         self.console = Console(highlight=False)
         self.speech = speech
-        self.pace_s = pace_s
 
     def write(self, record: Mapping[str, Any]) -> None:
         for line in describe(record, speech=self.speech):
             self.console.print(line.text, style=STYLES.get(line.kind, ""), markup=False)
-            if self.pace_s and line.kind == "say":
-                time.sleep(self.pace_s)
+
+    def close(self) -> None:
+        """Nothing to release."""
+
+
+class Pacer:
+    """Slows a simulated session down to a pace a person can follow (after each step)."""
+
+    def __init__(self, seconds: float) -> None:
+        self.seconds = seconds
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        if record.get("type") == "action" and record.get("commands"):
+            time.sleep(self.seconds)
 
     def close(self) -> None:
         """Nothing to release."""
@@ -119,7 +130,9 @@ def run_session(
     )
     sinks: list[JournalSink] = [file_sink]
     if not quiet:
-        sinks.append(LiveView(speech=robot != "console", pace_s=pace_s))
+        sinks.append(LiveView(speech=robot != "console"))
+    if pace_s > 0:
+        sinks.append(Pacer(pace_s))
     sink = TeeJournal(*sinks)
     try:
         if robot == "sim":
