@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 from typing import Any
@@ -180,6 +181,18 @@ def test_tablet_without_code_sees_nothing(web_server: RunningServer) -> None:
     assert reused.status_code == 403
     # A tablet cookie is no clinician login.
     assert tablet.get(f"/api/sessions/{session_id}").status_code == 401
+    # Another site cannot use the tablet's cookie over a WebSocket (cross-site hijacking).
+    ws_client = pytest.importorskip("websockets.sync.client")
+    url = web_server.base_url.replace("http://", "ws://") + "/ws/tablet"
+    cookie = "; ".join(f"{k}={v}" for k, v in tablet.cookies.items())
+    closed_type = pytest.importorskip("websockets.exceptions").ConnectionClosed
+    with ws_client.connect(
+        url, additional_headers={"Cookie": cookie, "Origin": "http://evil.example"}
+    ) as socket, pytest.raises(closed_type) as closed:
+        socket.recv(timeout=5)
+    assert closed.value.rcvd is not None and closed.value.rcvd.code == 4403
+    with ws_client.connect(url, additional_headers={"Cookie": cookie}) as socket:
+        assert json.loads(socket.recv(timeout=5))["type"] == "restore"
 
 
 def test_uploads_are_limited_and_checked(web_server: RunningServer) -> None:
