@@ -1,0 +1,195 @@
+"""The NAOqi back end against a qi standalone stand-in robot in another process."""
+
+from __future__ import annotations
+
+import asyncio
+import json
+import subprocess
+import sys
+import threading
+import time
+from collections.abc import Iterator
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("qi", reason="the NAOqi extra is not installed: pip install 'hriplan[naoqi]'")
+
+import hriplan.tasks
+from hriplan.errors import RobotError
+from hriplan.execution.journal import Journal, read_journal
+from hriplan.execution.session import PreparedTask, prepare, run_on_backend
+from hriplan.robots.naoqi import NaoqiRobot
+
+STANDIN = Path(__file__).resolve().parent / "standins" / "naoqi_robot.py"
+TASKS = Path(hriplan.tasks.__file__).resolve().parent
+
+ANSWERS = {
+    "feeding_a1": "independent",
+    "bathing_a1": "dependent",
+    "grooming_a1": "needs_help",
+    "dressing_a1": "needs_help",
+    "bowels_a1": "occasional_accident",
+    "bladder_a1": "continent",
+    "toilet_a1": "needs_help",
+    "transfers_a1": "independent",
+    "mobility_a1": "wheelchair",
+    "stairs_a1": "needs_help",
+}
+
+
+class Standin:
+    """The stand-in process, its endpoint and its call log."""
+
+    def __init__(self, tmp_path: Path, *extra: str) -> None:
+        answers = tmp_path / "answers.json"
+        answers.write_text(json.dumps(ANSWERS))
+        self.log = tmp_path / "naoqi-calls.jsonl"
+        self.process = subprocess.Popen(
+            [
+                sys.executable,
+                str(STANDIN),
+                "--answers",
+                str(answers),
+                "--log",
+                str(self.log),
+                *extra,
+            ],
+            stdout=subprocess.PIPE,
+        )
+        assert self.process.stdout is not None
+        self.url = ""
+        for line in self.process.stdout:
+            if line.startswith(b"ENDPOINT "):
+                self.url = line.split()[1].decode()
+                break
+        assert self.url.startswith("tcp://127.0.0.1:")
+
+    def calls(self) -> list[dict[str, object]]:
+        if not self.log.exists():
+            return []
+        return [json.loads(line) for line in self.log.read_text().splitlines() if line]
+
+    def kill_after(self, calls: int) -> threading.Thread:
+        """SIGKILL the robot once it has logged ``calls`` calls (from a watcher thread)."""
+
+        def watch() -> None:
+            deadline = time.monotonic() + 30
+            while time.monotonic() < deadline and len(self.calls()) < calls:
+                time.sleep(0.005)
+            self.process.kill()
+
+        thread = threading.Thread(target=watch, daemon=True)
+        thread.start()
+        return thread
+
+    def stop(self) -> None:
+        if self.process.poll() is None:
+            self.process.kill()
+        self.process.wait(timeout=10)
+
+
+@pytest.fixture
+def standins() -> Iterator[list[Standin]]:
+    started: list[Standin] = []
+    yield started
+    for standin in started:
+        standin.stop()
+
+
+@pytest.fixture(scope="module")
+def barthel() -> PreparedTask:
+    return prepare("barthel")
+
+
+def points_of(prepared: PreparedTask, act: str, value: str) -> float:
+    answer = prepared.compiled.act(act).answer
+    assert answer is not None
+    return next(o.points for o in answer.options if o.id == value)
+
+
+def test_barthel_over_naoqi_speech_answers_give_the_score(
+    barthel: PreparedTask, tmp_path: Path, standins: list[Standin]
+) -> None:
+    standin = Standin(tmp_path)
+    standins.append(standin)
+    backend = NaoqiRobot(standin.url)
+    outcome = asyncio.run(run_on_backend(barthel, backend))
+    assert outcome.outcome == "completed", outcome.finish.reason
+    given = {a.act: (a.value, a.channel) for a in outcome.answers}
+    assert given == {act: (value, "speech") for act, value in ANSWERS.items()}
+    total = sum(float(dict(a.extra)["points"]) for a in outcome.answers)
+    assert total == sum(points_of(barthel, act, value) for act, value in ANSWERS.items())
+    calls = standin.calls()
+    spoken = [c["text"] for c in calls if c["call"] == "ALAnimatedSpeech.say"]
+    assert "Which answer describes how you eat?" in spoken
+    assert backend.ignored_events >= 2  # the stand-in's odd battery and pose values
+
+
+def _rehab_task() -> str | None:
+    for name in ("rehab", "rehabilitation", "upper_limb_rehab"):
+        if (TASKS / f"{name}.yaml").exists():
+            return name
+    return None
+
+
+@pytest.mark.skipif(_rehab_task() is None, reason="no rehabilitation task file is shipped yet")
+def test_rehab_session_with_a_pose_correction(tmp_path: Path, standins: list[Standin]) -> None:
+    task = _rehab_task()
+    assert task is not None
+    prepared = prepare(task)
+    poses = [
+        a.answer.pose
+        for a in prepared.compiled.interaction.all_acts()
+        if a.answer is not None and a.answer.pose is not None
+    ]
+    targets = [
+        a.id
+        for a in prepared.compiled.interaction.all_acts()
+        if a.answer is not None and a.answer.pose is not None
+    ]
+    assert poses, "the rehabilitation task asks for poses"
+    # The first pose the session asks for is performed wrongly once.
+    first_pose = prepared.script.acts[
+        next(name for name, act in prepared.script.acts.items() if act.target)
+    ].target
+    standin = Standin(tmp_path, "--wrong-pose", first_pose)
+    standins.append(standin)
+    outcome = asyncio.run(run_on_backend(prepared, NaoqiRobot(standin.url)))
+    assert outcome.outcome in {"completed", "completed_supervisor"}, outcome.finish.reason
+    assert outcome.stats.replans >= 1
+    calls = standin.calls()
+    requests = [c for c in calls if c.get("key") == "hriplan/ListenRequested"]
+    assert len(requests) > len(targets) - 1
+    assert any(
+        c["call"].startswith("ALMotion") or c["call"].startswith("ALAnimationPlayer") for c in calls
+    ), "a correction moved the robot"
+
+
+def test_absent_robot_is_a_clear_error(barthel: PreparedTask) -> None:
+    with pytest.raises(RobotError) as caught:
+        asyncio.run(run_on_backend(barthel, NaoqiRobot("tcp://127.0.0.1:9", connect_timeout_s=3)))
+    assert "absent" in caught.value.message and caught.value.hint
+
+
+def test_killing_the_endpoint_mid_session_hands_over_with_the_journal_intact(
+    barthel: PreparedTask, tmp_path: Path, standins: list[Standin]
+) -> None:
+    standin = Standin(tmp_path)
+    standins.append(standin)
+    watcher = standin.kill_after(40)
+    backend = NaoqiRobot(standin.url, reconnect_attempts=3, reconnect_interval_s=0.2)
+    journal_path = tmp_path / "session.jsonl"
+    started = time.monotonic()
+    with Journal(journal_path) as journal:
+        outcome = asyncio.run(run_on_backend(barthel, backend, journal=journal))
+    watcher.join(timeout=5)
+    assert standin.process.poll() is not None, "the robot was killed"
+    assert outcome.finish.handed_over, outcome.finish
+    assert "link lost" in outcome.finish.reason or "disconnected" in outcome.finish.reason
+    assert time.monotonic() - started < 30
+    contents = read_journal(journal_path)
+    assert contents.ended and not contents.torn_tail
+    answered = [a for a in contents.answers if a.get("value") is not None]
+    assert answered and all(a["act"] in ANSWERS for a in answered)
+    assert contents.of_type("end")[0]["outcome"] == outcome.finish.outcome
