@@ -24,6 +24,16 @@
   let shownOptions = [];
   let lang = root.dataset.lang || "en";
 
+  // Browsers let a page speak only after the user touched it once: one tap turns the voice on.
+  const enableVoice = document.getElementById("enable-voice");
+  enableVoice.hidden = !("speechSynthesis" in window);
+  enableVoice.addEventListener("click", function () {
+    enableVoice.hidden = true;
+    try {
+      window.speechSynthesis.speak(new SpeechSynthesisUtterance(" "));
+    } catch (error) { /* no voice: the text stays on screen */ }
+  });
+
   mute.checked = window.localStorage.getItem("hriplan-mute") === "1";
   mute.addEventListener("change", function () {
     window.localStorage.setItem("hriplan-mute", mute.checked ? "1" : "0");
