@@ -61,6 +61,7 @@ class Run:
     seconds: float
     valid: bool | None
     message: str = ""
+    phases: str = ""
 
 
 def _files(domain: Path, problem: Path) -> Loader:
@@ -143,7 +144,11 @@ def run_builtin(problem: BenchProblem, timeout: float) -> Run:
         if attempt == 0 and durations[0] >= 1.0:
             break
     assert result is not None and domain is not None and task is not None
-    return _run(result, statistics.median(durations), domain, task)
+    run = _run(result, statistics.median(durations), domain, task)
+    load_time = durations[-1] - result.stats.total_time
+    phases = {"parse": load_time, **result.stats.times}
+    text = " / ".join(f"{name} {seconds(value)}" for name, value in phases.items())
+    return Run(run.status, run.length, run.seconds, run.valid, run.message, text)
 
 
 def run_peer(name: str, problem: BenchProblem, timeout: float) -> Run:
@@ -211,15 +216,17 @@ def main() -> int:
             run = runs[planner]
             print(f"{problem.set_name:9} {problem.name:34} {planner:8} {run.status.value:11} "
                   f"{run.length if run.length is not None else '-':>5} {seconds(run.seconds):>10}"
-                  f"  {run.message}", file=sys.stderr, flush=True)
+                  f"  {run.message} {run.phases}", file=sys.stderr, flush=True)
             csv_rows.append([problem.set_name, problem.name, planner, run.status.value,
                              run.length if run.length is not None else "",
                              f"{run.seconds:.6f}", "" if run.valid is None else run.valid,
-                             problem.reference, run.message])
+                             problem.reference, run.message, run.phases])
         base = runs.get("builtin")
         row = [problem.set_name, problem.name, problem.reference or "–"]
         for planner in planners:
             row += cell(runs.get(planner), base)
+        if base is not None:
+            row.append(base.phases or "–")
         rows.append(row)
 
     header = ["set", "problem", "Metric-FF ref. (time / length)"]
@@ -227,6 +234,8 @@ def main() -> int:
         header += [f"{planner} status / length", f"{planner} time"]
         if planner != "builtin" and "builtin" in planners:
             header.append(f"{planner} / builtin")
+    if "builtin" in planners:
+        header.append("builtin phases (last run)")
     command = "python bench/planners.py " + " ".join(sys.argv[1:])
     lines = machine_header("Planners side by side", command.strip())
     lines += [
@@ -256,7 +265,7 @@ def main() -> int:
     args.output.with_suffix(".md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     write_csv(args.output.with_suffix(".csv"),
               ["set", "problem", "planner", "status", "plan_length", "seconds", "valid",
-               "metric_ff_reference", "message"], csv_rows)
+               "metric_ff_reference", "message", "phases"], csv_rows)
     print(f"wrote {args.output.with_suffix('.md')} and .csv", file=sys.stderr)
     return 0
 

@@ -43,7 +43,9 @@ def get_planner(name: str, **options: Any) -> Planner:
         planner: Planner = BuiltinPlanner(**options)
         return planner
     if key in UNIFIED_PLANNING_ENGINES:
-        return UnifiedPlanningPlanner(key, params=options.get("params"))
+        return UnifiedPlanningPlanner(
+            key, params=options.get("params"), use_metric=bool(options.get("use_metric", False))
+        )
     if key == "cmd":
         template = options.pop("template", None)
         if not template:

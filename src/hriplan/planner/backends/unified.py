@@ -394,13 +394,19 @@ def _plan_steps(up_plan: Any) -> Plan:
 class UnifiedPlanningPlanner:
     """A unified-planning one-shot engine (``"enhsp"``, ``"kairos"``…) as a ``Planner``.
 
-    ``params`` are passed to the engine (``OneshotPlanner(name=…, params=…)``).
+    ``params`` are passed to the engine (``OneshotPlanner(name=…, params=…)``). The problem's
+    metric is dropped unless ``use_metric``: like the built-in planner, a satisficing run. (With
+    a metric, ENHSP's default heuristic counts metric cost, not steps, and goes nearly blind
+    when most actions cost nothing; Kairos keeps improving until the timeout.)
     """
 
-    def __init__(self, engine_name: str, params: Mapping[str, Any] | None = None) -> None:
+    def __init__(
+        self, engine_name: str, params: Mapping[str, Any] | None = None, use_metric: bool = False
+    ) -> None:
         self.engine_name = engine_name
         self.name = engine_name
         self.params = dict(params or {})
+        self.use_metric = use_metric
 
     def _unavailable(self) -> str | None:
         program = _ENGINE_PROGRAMS.get(self.engine_name)
@@ -428,6 +434,8 @@ class UnifiedPlanningPlanner:
             return PlanResult(PlanStatus.UNSUPPORTED, planner=self.name, message=str(error))
         except UnsupportedFeatureError as error:
             return PlanResult(PlanStatus.UNSUPPORTED, planner=self.name, message=str(error))
+        if not self.use_metric:
+            converted.problem.clear_quality_metrics()
         converted_at = time.perf_counter()
         try:
             engine = self._engine(converted.problem)
