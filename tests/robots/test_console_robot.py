@@ -82,3 +82,22 @@ def test_stage_and_pose_lines() -> None:
     assert ConsoleRobot.interpret(pose, "y") == PoseObserved(
         pose="arms_up", correct=True, command_id=2
     )
+
+
+def test_a_whole_session_played_at_the_console() -> None:
+    from pathlib import Path
+
+    from hriplan.execution.executor import COMPLETED
+    from hriplan.execution.session import prepare, run_on_backend
+
+    mini = Path(__file__).resolve().parents[1] / "execution" / "data" / "mini.yaml"
+    prepared = prepare(str(mini))
+    printed: list[str] = []
+    robot = ConsoleRobot(io.StringIO("2\n/none\n1\n1999\n2026\n"), printed.append,
+                         listen_timeout_s=5.0)  # fmt: skip
+    outcome = asyncio.run(run_on_backend(prepared, robot))
+    assert outcome.outcome == COMPLETED
+    values = [a.value for a in outcome.answers]
+    assert values == ["independent", None, "unable", 1999, 2026]
+    assert outcome.stats.replans == 2  # the silence, and the wrong year
+    assert any("Think of the last New Year's Eve." in line for line in printed)

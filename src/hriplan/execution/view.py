@@ -31,7 +31,8 @@ class ViewLine:
 
 
 def describe(record: Mapping[str, Any], *, speech: bool = True) -> list[ViewLine]:
-    """The lines a journal record shows (``speech=False`` hides what the robot says)."""
+    """The lines a journal record shows (``speech=False`` hides what the robot says and
+    does, for back ends that show it themselves, like the console)."""
     kind = record.get("type")
     if kind == "action":
         return _action_lines(record, speech)
@@ -88,9 +89,9 @@ def _action_lines(record: Mapping[str, Any], speech: bool) -> list[ViewLine]:
         elif ctype == "show_options" and speech:
             options = " · ".join(str(o.get("text")) for o in command.get("options", ()))
             lines.append(ViewLine("listen", f"  options: {options}"))
-        elif ctype == "run_behavior":
+        elif ctype == "run_behavior" and speech:
             lines.append(ViewLine("behavior", f"  [behaviour {command.get('name')}]"))
-        elif ctype == "call_supervisor":
+        elif ctype == "call_supervisor" and speech:
             lines.append(ViewLine("supervisor", f"  [supervisor called: {command.get('reason')}]"))
     return lines
 
