@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import random
 import warnings
 
 import pytest
@@ -509,3 +510,27 @@ def test_nesting_below_the_limit_parses() -> None:
     deep = "(and " * 190 + ")" * 190
     domain = parse_domain(f"(define (domain d) (:action a :parameters () :precondition {deep}))")
     assert domain.actions[0].name == "a"
+
+
+def test_reported_position_survives_any_layout() -> None:
+    """Random whitespace, tabs, CRLF and comments between tokens: line:col stays exact."""
+    rng = random.Random(3)
+    layout = (
+        "( define ( domain d ) ( :predicates ( p ?x ) ) ( :action a :parameters ( ?x )"
+        " :precondition ( and ( p ?x ) ( Zzz ?x ) ) ) )"
+    )
+    tokens = layout.split(" ")
+    separators = [" ", "\t", "\n", "  ; a comment (with parens)\n", "\r\n", " \n\t "]
+    for _ in range(200):
+        pieces = []
+        for token in tokens:
+            pieces.append(token)
+            if token not in "()" or rng.random() < 0.5:
+                pieces.append(rng.choice(separators))
+        text = "".join(pieces)
+        offset = text.index("Zzz")
+        line = text.count("\n", 0, offset) + 1
+        column = offset - (text.rfind("\n", 0, offset) + 1) + 1
+        error = _domain_error(text)
+        assert (error.line, error.column) == (line, column), repr(text)
+        assert error.message == "undefined predicate 'zzz'"
