@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import random
+
 import pytest
 
 from hriplan.pddl.model import Atom, Domain, FluentRef, Problem
@@ -341,3 +343,26 @@ def test_imply_or_and_forall_when() -> None:
         "(locked d1)",
         "(= (level) 2)",
     ]
+
+
+def test_random_steps_never_crash_the_validator(lamps: PlanSimulator) -> None:
+    rng = random.Random(11)
+    names = [*(a.name for a in lamps.domain.actions), "fly", "TOGGLE"]
+    objects = ["l1", "l2", "L1", "nobody", "?x", ""]
+    for _ in range(300):
+        plan = tuple(
+            PlanStep(
+                rng.choice(names), tuple(rng.choice(objects) for _ in range(rng.randint(0, 2)))
+            )
+            for _ in range(rng.randint(0, 6))
+        )
+        report = _run_plan(lamps, plan)
+        assert report.valid == (report.failed_step_index is None and report.goal_reached)
+        if report.failed_step_index is not None:
+            assert report.failed_step == plan[report.failed_step_index]
+            assert report.reason
+            assert report.steps_executed == report.failed_step_index
+
+
+def _run_plan(simulator: PlanSimulator, plan: tuple[PlanStep, ...]) -> ValidationReport:
+    return validate_plan(simulator.domain, simulator.problem, plan)
