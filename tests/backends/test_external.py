@@ -122,3 +122,28 @@ def test_temporary_files_are_removed(vault: tuple, tmp_path: Path) -> None:
     result = ExternalCommandPlanner(template).solve(*vault, timeout=30)
     assert result.status is PlanStatus.SOLVED
     assert not Path(record.read_text().strip()).exists()
+
+
+def _enhsp_command() -> str | None:
+    import shutil
+
+    try:
+        from up_enhsp.enhsp_planner import ENHSP_JAR
+    except ImportError:
+        return None
+    if shutil.which("java") is None:
+        return None
+    return f"java -jar {ENHSP_JAR} -o {{domain}} -f {{problem}}"
+
+
+@pytest.mark.skipif(_enhsp_command() is None, reason="needs up-enhsp's jar and java")
+def test_a_real_planner_program_enhsp_as_a_command(vault: tuple) -> None:
+    command = _enhsp_command()
+    assert command is not None
+    result = ExternalCommandPlanner(command, name="enhsp-cmd").solve(*vault, timeout=60)
+    assert result.status is PlanStatus.SOLVED, result.message
+    assert result.plan is not None and validate_plan(*vault, result.plan).valid
+    unsolvable = next(e for e in load_catalogue() if e.name == "vault/problem02-unsolvable")
+    refused = ExternalCommandPlanner(command).solve(*load_entry(unsolvable), timeout=60)
+    assert refused.status is PlanStatus.UNSOLVABLE
+    assert "unsolvable" in refused.message.lower()

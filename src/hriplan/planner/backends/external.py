@@ -126,8 +126,9 @@ class ExternalCommandPlanner:
         from hriplan.planner.planfile import parse_plan_text
 
         output = f"{stdout}\n{stderr}"
-        if any(p.search(output) for p in UNSOLVABLE_PATTERNS):
-            return PlanStatus.UNSOLVABLE, None, _last_line(output)
+        for line in output.splitlines():
+            if any(p.search(line) for p in UNSOLVABLE_PATTERNS):
+                return PlanStatus.UNSOLVABLE, None, line.strip()[:300]
         if returncode != 0:
             return (PlanStatus.ERROR, None,
                     f"{command!r} exited with status {returncode}: {_last_line(output)}")
