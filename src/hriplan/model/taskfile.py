@@ -1,0 +1,275 @@
+"""The task file: what a clinician writes (YAML), validated by pydantic.
+
+A task is an ordered list of components (introduction, each item, farewell); each component
+is an ordered list of communicative acts. An act either says something (``say``), asks
+for a spoken or touched answer (``ask``) or asks the recipient to do something the robot
+detects (``do``). Everything else has a sensible default so that a questionnaire item is a
+few lines::
+
+    - id: sleep
+      acts:
+        - ask: {en: "Do you sleep well?", es: "¿Duerme bien?"}
+          answer: {type: yes_no, points: {no: 1}}
+
+Texts are either one string (every language), a list of phrasings (one per repetition), or a
+mapping from language code to either of those.
+"""
+
+from __future__ import annotations
+
+from typing import Annotated, Any, Literal
+
+from pydantic import BaseModel, ConfigDict, Field
+
+Phrasings = str | list[str]
+Text = Phrasings | dict[str, Phrasings]
+"""One text, several phrasings (one per repetition), or either per language."""
+
+
+class StrictModel(BaseModel):
+    """Unknown keys are errors: a misspelt field must not be silently ignored."""
+
+    model_config = ConfigDict(extra="forbid", frozen=True)
+
+
+AnswerType = Literal[
+    "option",
+    "yes_no",
+    "number",
+    "year",
+    "season",
+    "month",
+    "weekday",
+    "day_of_month",
+    "place",
+    "word",
+    "words",
+    "text",
+    "sentence",
+    "detection",
+    "motor",
+    "pose",
+    "drawing",
+]
+"""How an answer is read. ``detection``/``motor``/``pose`` answers come from the robot's
+sensors (or the simulator), ``drawing`` and ``sentence`` may be judged by a person."""
+
+
+class OptionSpec(StrictModel):
+    """One answer option of a closed question."""
+
+    id: str
+    text: Text
+    points: float = 0
+    synonyms: dict[str, list[str]] = Field(
+        default_factory=dict, description="Extra words that select this option, per language."
+    )
+
+
+class PoseArm(StrictModel):
+    """Target joint angles of one arm, in degrees (NAO names: shoulder pitch/roll, elbow)."""
+
+    shoulder_pitch: float = 0
+    shoulder_roll: float = 0
+    elbow_yaw: float = 0
+    elbow_roll: float = 0
+
+
+class PoseSpec(StrictModel):
+    """An arm pose to imitate and hold."""
+
+    left: PoseArm = Field(default_factory=PoseArm)
+    right: PoseArm = Field(default_factory=PoseArm)
+    tolerance_deg: float = Field(20, gt=0)
+    hold_s: float = Field(5, gt=0)
+
+
+class CorrectSpec(StrictModel):
+    """Ground truth a ``requires correct`` or scored answer is compared with (one key set)."""
+
+    today: Literal["year", "season", "month", "weekday", "day_of_month"] | None = None
+    place: str | None = Field(
+        None, description="Key of the configured place: country, region, city, building, floor."
+    )
+    value: float | str | None = None
+    any_of: dict[str, list[str]] | list[str] | None = None
+    words: dict[str, list[str]] | list[str] | None = Field(
+        None, description="Target words (registration); one point each."
+    )
+    recall_of: str | None = Field(None, description="Act id whose target words are recalled.")
+    previous_minus: float | None = Field(
+        None, description="Serial subtraction: correct when previous answer minus this."
+    )
+    start: float | None = Field(None, description="The value before the first subtraction.")
+    previous_act: str | None = Field(
+        None, description="Act id whose answer the subtraction starts from."
+    )
+    reversed_word: dict[str, str] | str | None = None
+    done: bool | None = None
+    min_words: int | None = Field(None, description="Sentence: the fewest words that count.")
+
+
+class AnswerSpec(StrictModel):
+    """What answer an act expects, how it is judged, and what it scores."""
+
+    type: AnswerType = "text"
+    options: list[OptionSpec] = Field(default_factory=list)
+    points: float | dict[str, float] | None = Field(
+        None,
+        description="Points when correct (a number), or per answer value (yes_no: {yes: 1}).",
+    )
+    correct: CorrectSpec | None = None
+    required: Literal["plausible", "correct"] | None = Field(
+        None,
+        description="What the flow requires before going on: a plausible answer (default) "
+        "or a correct one (asked again, with the hint, until correct).",
+    )
+    min: float | None = Field(None, description="Smallest plausible number.")
+    max: float | None = Field(None, description="Largest plausible number.")
+    pose: PoseSpec | None = None
+    max_seconds: float | None = Field(
+        None, description="Detection: time the robot waits for it (the low level's timeout)."
+    )
+    score_first_attempt_only: bool = False
+
+
+class HintSpec(StrictModel):
+    """A hint said when the answer is not plausible/correct; texts by repetition."""
+
+    say: Text
+    behavior: str | None = None
+
+
+class ActSpec(StrictModel):
+    """A communicative act. Exactly one of ``say``, ``ask``, ``do``."""
+
+    id: str | None = None
+    say: Text | None = None
+    ask: Text | None = None
+    do: Text | None = None
+    answer: AnswerSpec | None = None
+    hint: Text | HintSpec | None = None
+    behavior: str | None = Field(None, description="Behaviour run during the act (video, pose).")
+    max_repetitions: Annotated[int, Field(ge=1)] | None = None
+    restoration_point: bool | None = None
+    read_options: bool | None = Field(
+        None, description="Say each option as its own act before asking."
+    )
+    on_fail: str | None = Field(
+        None, description="Behaviour when the act fails (repeated its maximum without answer)."
+    )
+    farewell: bool = Field(
+        False, description="First act of the component farewell (after alternative asks)."
+    )
+
+
+class ComponentSpec(StrictModel):
+    """An interaction component: the introduction, one item, the farewell…"""
+
+    id: str
+    title: Text | None = None
+    section: str | None = Field(None, description="Scoring group (defaults to the id).")
+    acts: list[ActSpec] = Field(min_length=1)
+    responses_required: Annotated[int, Field(ge=0)] | None = None
+    max_failed_responses: Annotated[int, Field(ge=1)] | None = None
+    confirm: bool = Field(False, description="Ask the recipient to confirm the answer.")
+    alternative_for: str | None = Field(
+        None, description="This component is only used when that component fails."
+    )
+    events: dict[str, str] = Field(
+        default_factory=dict, description="Event id -> behaviour id for this component."
+    )
+
+
+class EventSpec(StrictModel):
+    """An event the robot can detect and the behaviour that handles it by default."""
+
+    behavior: str
+    kind: Literal["interrupt", "skip"] = Field(
+        "interrupt",
+        description="interrupt: handle, then resume or go back; skip: skip the component.",
+    )
+    description: str | None = None
+
+
+class BehaviorSpec(StrictModel):
+    """A robot behaviour; the robot back end maps ``command`` onto what it can do."""
+
+    description: str | None = None
+    say: Text | None = None
+    command: str | None = None
+    args: dict[str, Any] = Field(default_factory=dict)
+
+
+class Defaults(StrictModel):
+    max_repetitions: Annotated[int, Field(ge=1)] = 3
+    read_options: bool = False
+    restoration_point: Literal["first", "none"] = Field(
+        "first",
+        description="first: an event in a component with a question goes back to its first act.",
+    )
+    on_fail: str = "ignore"
+
+
+class Band(StrictModel):
+    """An interpretation band of a total: min <= total <= max."""
+
+    min: float
+    max: float
+    label: Text
+    fall_risk: bool | None = None
+
+
+class EducationNorm(StrictModel):
+    """MMSE-like: expected median and cut-off for a range of years of schooling."""
+
+    min_years: int = 0
+    max_years: int | None = None
+    median: float
+    cutoff: float
+
+
+class TimingSpec(StrictModel):
+    """Timed test: time from the answer of ``start`` to the answer of ``stop`` (act ids)."""
+
+    start: str
+    stop: str
+
+
+class ScoringSpec(StrictModel):
+    """How answers become a score; bands and thresholds are data."""
+
+    method: Literal["sum", "timed", "poses"] = "sum"
+    max: float | None = None
+    bands: list[Band] = Field(default_factory=list)
+    education: list[EducationNorm] = Field(default_factory=list)
+    timing: TimingSpec | None = None
+    rating_bands: list[Band] = Field(
+        default_factory=list, description="Get Up & Go 1-5 rating bands (observed)."
+    )
+    note: str | None = None
+
+
+class TaskFile(StrictModel):
+    """A whole task file."""
+
+    id: str | None = None
+    title: Text
+    description: str | None = None
+    languages: list[str] = Field(default_factory=lambda: ["en"], min_length=1)
+    disclaimer: Text | None = None
+    max_failed_components: Annotated[int, Field(ge=1)] = 3
+    defaults: Defaults = Field(default_factory=Defaults)
+    events: dict[str, EventSpec] = Field(default_factory=dict)
+    behaviors: dict[str, BehaviorSpec] = Field(default_factory=dict)
+    components: list[ComponentSpec] = Field(min_length=1)
+    scoring: ScoringSpec = Field(default_factory=ScoringSpec)
+    source_file: str | None = Field(None, exclude=True, description="Set by the loader.")
+
+
+def task_json_schema() -> dict[str, Any]:
+    """JSON Schema of the task file, for editors."""
+    schema = TaskFile.model_json_schema()
+    schema["properties"].pop("source_file", None)
+    schema["title"] = "hriplan task file"
+    return schema
