@@ -24,6 +24,18 @@ pytest.importorskip("fastapi")
 from .conftest import free_port  # noqa: E402
 
 PATIENT = "PX-4242"
+FOUR_QUESTIONS = "title: Four questions\ncomponents:\n" + "".join(
+    f"""  - id: q{n}
+    acts:
+      - ask: Question number {n}?
+        answer:
+          type: option
+          options:
+            - {{id: "no", text: "No", points: 0}}
+            - {{id: "yes", text: "Yes", points: 1}}
+"""
+    for n in range(1, 5)
+)
 PASSWORD = "restart test password"
 
 
@@ -108,9 +120,17 @@ def test_killed_server_keeps_every_answer_and_shows_the_session_interrupted(
     try:
         client, token = _sign_in(base)
         client.post("/patients", data={"code": PATIENT, "csrf_token": token})
+        # A short questionnaire saved from the editor keeps the test quick; three answers
+        # are given before the kill, the fourth question is never answered.
+        saved = client.post(
+            "/api/tasks", json={"name": "four-questions", "yaml": FOUR_QUESTIONS},
+            headers={"x-csrf-token": token},
+        )
+        assert saved.status_code == 200, saved.text
         created = client.post(
             "/sessions",
-            data={"patient_code": PATIENT, "task": "barthel", "lang": "en", "csrf_token": token},
+            data={"patient_code": PATIENT, "task": "four-questions", "lang": "en",
+                  "csrf_token": token},
         )
         assert created.status_code == 303, created.text
         session_id = created.headers["location"].rsplit("/", 1)[-1]
