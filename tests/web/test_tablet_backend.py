@@ -12,6 +12,7 @@ from hriplan.robots.base import (
     AnswerGiven,
     DoctorRequested,
     Done,
+    Failed,
     Listen,
     NoAnswer,
     Option,
@@ -134,3 +135,20 @@ def test_attempts_are_counted_per_act(attempts: int) -> None:
         return answers
 
     assert [a.attempt for a in _run(scenario())] == [1, 2]
+
+
+def test_stopping_fails_every_open_command() -> None:
+    async def scenario() -> list[Any]:
+        backend = TabletBackend()
+        await backend.connect(SessionInfo(session_id="s", task="barthel"))
+        await backend.send(Say(id=1, text="hello"))
+        await backend.send(Listen(id=2, act_id="q", timeout_s=30))
+        backend.fail_open_commands("stopped by the clinician")
+        received = [await backend.receive(), await backend.receive()]
+        assert backend.open_commands == []
+        # The page's late answer no longer ends anything.
+        assert backend.receive_from_page({"type": "answer", "command_id": 2, "value": "x"}) is None
+        return received
+
+    received = _run(scenario())
+    assert [(type(p), p.command_id) for p in received] == [(Failed, 1), (Failed, 2)]

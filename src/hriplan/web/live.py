@@ -156,8 +156,8 @@ class LiveSession:
             await self._finish("stopped", reason, result=None)
             return
         self.control.stop(reason)
-        self.control.resume()
-        self.backend.inject(StopPressed())
+        # End what the robot is doing now, so the driver need not wait for a timeout.
+        self.backend.fail_open_commands(reason)
         try:
             await asyncio.wait_for(asyncio.shield(self._task), STOP_GRACE_S)
         except TimeoutError:

@@ -24,6 +24,7 @@ from hriplan.robots.base import (
     ClearScreen,
     Command,
     DoctorRequested,
+    Failed,
     Listen,
     NoAnswer,
     Percept,
@@ -192,6 +193,16 @@ class TabletBackend(QueueRobotBackend):
             percept = dataclasses.replace(percept, channel=channel)
         self._finish(command, percept)
         return percept
+
+    def fail_open_commands(self, reason: str) -> None:
+        """End every open command with ``Failed`` (the session is being stopped)."""
+        for command in self.open_commands:
+            self._open.pop(command.id, None)
+            self._opened_at.pop(command.id, None)
+            timer = self._timers.pop(command.id, None)
+            if timer is not None:
+                timer.cancel()
+            self.post_nowait(Failed(command_id=command.id, reason=reason))
 
     def inject(self, percept: Percept) -> None:
         """An event sensed elsewhere (the clinician's console buttons)."""
