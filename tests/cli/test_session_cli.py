@@ -45,4 +45,4 @@ def test_experiment_table4_writes_the_csv(tmp_path: Path) -> None:
     with (tmp_path / "table4.csv").open(encoding="utf-8") as handle:
         header = next(csv.reader(handle))
     assert header[:3] == ["task", "planner", "runs"] and header[-1] == "response_ms_p95"
-    assert "| Barthel | builtin | 2 |" in done.stdout
+    assert "| Barthel | builtin | 2 | 2/2 |" in done.stdout

@@ -33,7 +33,7 @@ def test_table4_outputs(tmp_path: Path) -> None:
     assert tuple(rows[0]) == CSV_COLUMNS
     assert rows[1][0] == "barthel" and rows[1][1] == "builtin" and rows[1][2] == "3"
     text = (tmp_path / "table4.md").read_text(encoding="utf-8")
-    assert "| Barthel | builtin | 3 |" in text and "123.5 ± 8.4" in text
+    assert "| Barthel | builtin | 3 | 3/3 |" in text and "123.5 ± 8.4" in text
     plots = written["plots"]
     if isinstance(plots, str):
         assert "matplotlib" in plots

@@ -82,6 +82,7 @@ class RunMetrics:
     response_ms: float
     responses: list[float] = field(default_factory=list)
     nominal_length: int = 0
+    replanned: list[bool] = field(default_factory=list)  # per response: a replan in between
 
 
 @dataclass(slots=True)
@@ -171,6 +172,7 @@ def _one_run(
         response_ms=mean(responses) if responses else 0.0,
         responses=list(responses),
         nominal_length=prepared.nominal_length,
+        replanned=list(outcome.drive.response_replanned),
     )
 
 
@@ -184,12 +186,18 @@ def _fmt(value: float, digits: int) -> str:
 def markdown(table: Table4) -> str:
     """The table in the paper's layout, ours next to the paper's numbers."""
     lines = [
-        "| test | planner | runs | actions | replans | planning (s) | response (ms) "
-        "| response p95 (ms) | paper: actions | paper: replans | paper: planning (s) "
-        "| paper: response (ms) |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| test | planner | runs | ended normally | actions | replans | planning (s) "
+        "| response (ms) | response p95 (ms) | paper: actions | paper: replans "
+        "| paper: planning (s) | paper: response (ms) |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
-    nominal = {run.task: run.nominal_length for run in table.runs}
+    nominal: dict[str, int] = {}
+    ended: dict[tuple[str, str], int] = {}
+    for run in table.runs:
+        if run.nominal_length:
+            nominal[run.task] = run.nominal_length
+        if run.outcome != "handed_over":
+            ended[(run.task, run.planner)] = ended.get((run.task, run.planner), 0) + 1
     for row in table.rows():
         paper = PAPER.get(row["task"], {})
 
@@ -203,6 +211,7 @@ def markdown(table: Table4) -> str:
 
         lines.append(
             f"| {TASK_TITLES.get(row['task'], row['task'])} | {row['planner']} | {row['runs']} "
+            f"| {ended.get((row['task'], row['planner']), 0)}/{row['runs']} "
             f"| {_fmt(row['actions_mean'], 1)} ± {_fmt(row['actions_sd'], 1)} "
             f"| {_fmt(row['replans_mean'], 1)} ± {_fmt(row['replans_sd'], 1)} "
             f"| {_fmt(row['planning_s_mean'], 3)} ± {_fmt(row['planning_s_sd'], 3)} "
@@ -218,7 +227,31 @@ def markdown(table: Table4) -> str:
         + f". {len(table.runs)} sessions in {table.seconds:.1f} s (wall clock, shared machine)."
     )
     lines.append("")
+    lines.append("Response times split by whether a replan happened before the next command:")
+    lines.append("")
+    lines.append("| test | planner | without replanning: median / p95 (ms) | n "
+                 "| with replanning: median / p95 (ms) | n |")  # fmt: skip
+    lines.append("|---|---|---|---|---|---|")
+    groups: dict[tuple[str, str], list[RunMetrics]] = {}
+    for run in table.runs:
+        groups.setdefault((run.task, run.planner), []).append(run)
+    for (task, planner), runs in groups.items():
+        plain = [
+            ms for r in runs for ms, rp in zip(r.responses, r.replanned, strict=False) if not rp
+        ]
+        replanned = [
+            ms for r in runs for ms, rp in zip(r.responses, r.replanned, strict=False) if rp
+        ]
+        lines.append(
+            f"| {TASK_TITLES.get(task, task)} | {planner} "
+            f"| {_fmt(percentile(plain, 50), 3)} / {_fmt(percentile(plain, 95), 3)} | {len(plain)} "
+            f"| {_fmt(percentile(replanned, 50), 2)} / {_fmt(percentile(replanned, 95), 2)} "
+            f"| {len(replanned)} |"
+        )
+    lines.append("")
     lines.append(
+        "ended normally = completed, or completed with the supervisor called at the end (the "
+        "rest were handed over by a safe stop, e.g. the planner timed out); "
         "actions = plan steps executed (control steps included); replans = planning episodes "
         "after the first plan; planning = mean wall-clock time of a run's planning episodes "
         "(initial plan searched afresh each run; replans by plan repair, the planner as "
