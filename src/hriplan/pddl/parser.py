@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import bisect
 import difflib
+import gc
 import re
 import warnings
 from collections.abc import Callable, Iterable, Sequence
@@ -378,6 +379,8 @@ class _Builder:
         self.in_metric = False
         # :action-costs without :numeric-fluents: costs are meant to be integers.
         self.integer_costs = False
+        # (object, slot types) -> whether the object may fill the slot (fast path cache)
+        self.fits: dict[tuple[str, tuple[str, ...]], bool] = {}
 
     # -- errors -------------------------------------------------------------
 
@@ -1334,13 +1337,18 @@ class _ProblemBuilder(_Builder):
         if objects is None or len(items) != len(parameters) + 1:
             return None
         compatible = self.hierarchy.compatible
+        fits = self.fits
         args: list[str] = []
-        for arg, parameter in zip(items[1:], parameters, strict=True):
+        for arg, parameter in zip(items[1:], parameters, strict=False):  # lengths checked
             if type(arg) is not _Sym:
                 return None
             text = arg.text
-            types = objects.get(text)
-            if types is None or not compatible(types, parameter.types):
+            key = (text, parameter.types)
+            fit = fits.get(key)
+            if fit is None:
+                types = objects.get(text)
+                fit = fits[key] = types is not None and compatible(types, parameter.types)
+            if not fit:
                 return None
             args.append(text)
         return tuple(args)
@@ -1402,6 +1410,20 @@ def _atom_text(atom: Atom) -> str:
 
 
 def _parse(
+    text: str, file: str | None, kind: str, build: Callable[[_Source, _List, str], _T]
+) -> _T:
+    # The tree and the model are acyclic, so reference counting frees them; pausing
+    # the cycle collector saves it from re-scanning every new node (~25 % of the time).
+    collecting = gc.isenabled()
+    gc.disable()
+    try:
+        return _parse_unpaused(text, file, kind, build)
+    finally:
+        if collecting:
+            gc.enable()
+
+
+def _parse_unpaused(
     text: str, file: str | None, kind: str, build: Callable[[_Source, _List, str], _T]
 ) -> _T:
     src = _Source(text, file)
