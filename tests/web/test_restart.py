@@ -181,8 +181,9 @@ def test_killed_server_keeps_every_answer_and_shows_the_session_interrupted(
         stored = [a.value for a in store.answers(session_id) if a.value is not None]
         store.close()
         assert stored == given
-        for value in given:
-            assert value in page
+        # The answers table lists the three answered items by their option text.
+        assert given == ["yes", "yes", "yes"]
+        assert page.count("<td>Yes</td>") == 3
         journal = read_journal(server_dir / "journals" / f"{session_id}.jsonl")
         assert journal.header["session_id"] == session_id
         assert not journal.ended

@@ -403,7 +403,7 @@ def build_app(config: WebConfig) -> FastAPI:
             s=view,
             result=view.result,
             items=manager.result_items(session_id),
-            task_title=catalog.task_title(store, view.task_name),
+            task_title=catalog.task_title(store, view.task_name, view.language),
         )
 
     @app.get("/api/sessions/{session_id}")

@@ -98,18 +98,12 @@ def task_text(store: Store, name: str) -> str:
     )
 
 
-def task_title(store: Store, name: str) -> str:
+def task_title(store: Store, name: str, lang: str = "en") -> str:
     try:
         task, _lines = parse_task_text(task_text(store, name))
     except HriplanError:
         return name
-    title = task.title
-    if isinstance(title, str):
-        return title
-    if isinstance(title, dict):
-        first = title.get("en") or next(iter(title.values()), name)
-        return str(first[0] if isinstance(first, list) else first)
-    return name
+    return text_in(task.title, lang) or name
 
 
 def suggest_name(store: Store, base: str) -> str:
@@ -152,7 +146,7 @@ def check_text(text: str, lang: str) -> CheckReport:
     found = check_task(task, lines=lines)
     issues = tuple(_issue_of_check(item) for item in found)
     errors = tuple(issue for issue in issues if issue.severity == "error")
-    title = task_title_of(task)
+    title = text_in(task.title, lang)
     languages = tuple(task.languages)
     if errors:
         return CheckReport(issues=issues, title=title, languages=languages)
@@ -188,16 +182,6 @@ def _issue_of_check(item: Any) -> Issue:
         hint=getattr(item, "hint", None),
         severity=str(getattr(item, "severity", "error")),
     )
-
-
-def task_title_of(task: Any) -> str:
-    title = task.title
-    if isinstance(title, str):
-        return title
-    if isinstance(title, dict):
-        first = title.get("en") or next(iter(title.values()), "")
-        return str(first[0] if isinstance(first, list) else first)
-    return str(title)
 
 
 def _nominal_plan(compiled: Any) -> tuple[Sequence[Any] | None, str | None]:
@@ -246,3 +230,34 @@ def require_playable(text: str, lang: str) -> None:
         )
     if report.plan_length is None:
         raise TaskFileError(report.plan_message or "the task has no nominal plan")
+
+
+def text_in(text: Any, lang: str) -> str:
+    """A task-file text (string, list of phrasings, or per-language) in ``lang``."""
+    if text is None:
+        return ""
+    if isinstance(text, str):
+        return text
+    if isinstance(text, list):
+        return str(text[0]) if text else ""
+    if isinstance(text, dict):
+        chosen = text.get(lang) or text.get("en") or next(iter(text.values()), "")
+        return text_in(chosen, lang)
+    return str(text)
+
+
+@functools.lru_cache(maxsize=32)
+def item_labels(task_yaml: str, lang: str) -> dict[str, tuple[str, dict[str, str]]]:
+    """Per component id: its title and the text of each answer option, in ``lang``."""
+    try:
+        task, _lines = parse_task_text(task_yaml)
+    except HriplanError:
+        return {}
+    labels: dict[str, tuple[str, dict[str, str]]] = {}
+    for component in task.components:
+        options: dict[str, str] = {}
+        for act in component.acts:
+            if act.answer is not None:
+                options.update({o.id: text_in(o.text, lang) for o in act.answer.options})
+        labels[component.id] = (text_in(component.title, lang) or component.id, options)
+    return labels

@@ -522,19 +522,22 @@ class SessionManager:
     def result_items(self, session_id: str) -> list[dict[str, Any]]:
         """Per item: the last answer, its points, the attempts and the channel."""
         view = self.store.session_view(session_id)
+        row = self.store.session_row(session_id)
+        labels = catalog.item_labels(row.task_yaml, row.language) if row is not None else {}
         points: Mapping[str, Any] = {}
         if view is not None and view.result is not None:
             points = view.result.get("items", {}) or {}
         items: dict[str, dict[str, Any]] = {}
         for answer in self.store.answers(session_id):
+            title, options = labels.get(answer.component, (answer.component, {}))
             item = items.setdefault(
                 answer.component,
-                {"component": answer.component, "value": None, "attempts": 0,
+                {"component": title, "value": None, "attempts": 0,
                  "modality": "", "points": points.get(answer.component)},
             )
             item["attempts"] = max(item["attempts"], answer.attempt)
             if answer.value is not None:
-                item["value"] = answer.value
+                item["value"] = options.get(answer.value, answer.value)
                 item["modality"] = answer.modality
         return list(items.values())
 
