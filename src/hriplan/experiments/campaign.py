@@ -125,6 +125,7 @@ def run_campaign(
     reservoir_rng = random.Random(seed)
     seen_samples = 0
     gc.collect()
+    gc.freeze()  # the grounded task is long-lived: keep it out of the collector's full passes
     started = time.perf_counter()
     for number in range(1, sessions + 1):
         session_seed = seed + number - 1

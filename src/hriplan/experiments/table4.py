@@ -20,6 +20,7 @@ Definitions used here (written into the Markdown output too):
 from __future__ import annotations
 
 import csv
+import gc
 import math
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -141,6 +142,9 @@ def run_table4(
             except HriplanError as error:
                 skipped[f"{task}/{planner_name}"] = str(error).splitlines()[0]
                 continue
+            # the grounded task is long-lived: keep it out of the collector's full passes
+            gc.collect()
+            gc.freeze()
             for run in range(runs):
                 results.append(_one_run(prepared, planner, planner_name, seed + run, replan=replan))
             if progress is not None:
