@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+import contextlib
+import gc
 import time
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 
 from hriplan.errors import HriplanError, UnsupportedFeatureError
 from hriplan.pddl.model import Atom, Domain, Problem
@@ -11,6 +13,19 @@ from hriplan.planner.api import PlanResult, PlanStats, PlanStatus
 from hriplan.planner.grounding import ground
 from hriplan.planner.search import SearchOutcome, SearchResult, search
 from hriplan.planner.task import GroundTask, State
+
+
+@contextlib.contextmanager
+def paused_garbage_collector() -> Iterator[None]:
+    """Pause the cyclic GC: grounding allocates many small acyclic objects, and the
+    collector's repeated full scans of a large heap made time grow superlinearly."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 class BuiltinPlanner:
@@ -22,6 +37,10 @@ class BuiltinPlanner:
         self.may_become_true = tuple(may_become_true)
 
     def solve(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
+        with paused_garbage_collector():
+            return self._solve(domain, problem, timeout)
+
+    def _solve(self, domain: Domain, problem: Problem, timeout: float | None) -> PlanResult:
         started = time.monotonic()
         deadline = None if timeout is None else started + timeout
         try:
@@ -69,7 +88,8 @@ def solve_task(
         task = task.with_initial_state(state)
     counts = task_counts(task)
     try:
-        outcome: SearchResult = search(task, deadline=deadline)
+        with paused_garbage_collector():
+            outcome: SearchResult = search(task, deadline=deadline)
     except Exception as error:  # a bug must not take the caller down
         times = {"ground": ground_time, "search": time.monotonic() - started}
         return PlanResult(

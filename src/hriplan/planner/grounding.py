@@ -271,13 +271,21 @@ class _EffectTemplate:
     args: tuple[str, ...]
     op: str = ""
     value: Expression | None = None
+    forall_plans: tuple[tuple[list[_JoinStep], tuple[TypedName, ...]], ...] | None = None
+    """Per condition disjunct, a join over its static atoms binding the ``forall`` variables
+    (None: enumerate the variables' objects)."""
+    type_checks: tuple[tuple[str, frozenset[str]], ...] = ()
 
 
 def _plan_join(
-    body: Sequence[AtomKey], start: int, variables: Sequence[TypedName], static: Sequence[bool]
+    body: Sequence[AtomKey],
+    start: int,
+    variables: Sequence[TypedName],
+    static: Sequence[bool],
+    initially_bound: Iterable[str] = (),
 ) -> tuple[list[_JoinStep], tuple[TypedName, ...]]:
     """Join order for ``body`` after atom ``start`` (-1: none) is bound: most-bound first."""
-    bound: set[str] = set()
+    bound: set[str] = set(initially_bound)
     remaining = [i for i in range(len(body)) if i != start]
     if start >= 0:
         bound.update(t for t in body[start][1] if is_variable(t))
@@ -406,12 +414,36 @@ class _Reachability:
                     for c in condition
                 )
             domains = tuple(ctx.objects_of(v.types) for v in flat.variables)
+            forall_plans = None
+            type_checks: tuple[tuple[str, frozenset[str]], ...] = ()
+            if flat.variables and condition is not None:
+                outer = [v.name for v in ctx.domain.actions[action_index].parameters]
+                plans = []
+                forall_names = {v.name for v in flat.variables}
+                for literals in condition:
+                    body = [
+                        (name, args)
+                        for kind, name, args, _ in literals
+                        if kind == _STATIC_POS and forall_names & set(args)
+                    ]
+                    if not body:
+                        plans = []
+                        break
+                    plans.append(_plan_join(body, -1, flat.variables, [True] * len(body), outer))
+                if plans:
+                    forall_plans = tuple(plans)
+                    type_checks = tuple(
+                        (v.name, frozenset(ctx.objects_of(v.types)))
+                        for v in flat.variables
+                        if v.types != ("object",)
+                    )
             eff = flat.effect
             if isinstance(eff, AtomEffect):
                 templates.append(
                     _EffectTemplate(
                         flat.variables, domains, condition, static_condition,
                         "add" if eff.positive else "del", eff.atom.predicate, eff.atom.args,
+                        forall_plans=forall_plans, type_checks=type_checks,
                     )
                 )
             else:
@@ -419,6 +451,7 @@ class _Reachability:
                     _EffectTemplate(
                         flat.variables, domains, condition, static_condition, "num",
                         eff.fluent.function, eff.fluent.args, eff.op, eff.value,
+                        forall_plans=forall_plans, type_checks=type_checks,
                     )
                 )
         return templates
@@ -478,6 +511,36 @@ class _Reachability:
                 continue
             self._join_from(rule, steps, depth + 1, free, extended)
 
+    def join_bindings(
+        self, steps: list[_JoinStep], free: tuple[TypedName, ...], binding: Mapping_
+    ) -> list[Mapping_]:
+        """Every extension of ``binding`` matching ``steps`` (then ``free`` by type)."""
+        partial = [binding]
+        for step in steps:
+            extended_all = []
+            checks = step.check_positions
+            for current in partial:
+                key = tuple([current.get(t, t) for t in step.key_terms])
+                for args in self.lookup(step.predicate, step.key_positions, key):
+                    extended = dict(current)
+                    for pos, var in step.bind_positions:
+                        extended[var] = args[pos]
+                    if checks and any(extended[var] != args[pos] for pos, var in checks):
+                        continue
+                    extended_all.append(extended)
+            partial = extended_all
+        if not free:
+            return partial
+        result = []
+        domains = [self.ctx.objects_of(v.types) for v in free]
+        for current in partial:
+            for combo in itertools.product(*domains):
+                extended = dict(current)
+                for var, obj in zip(free, combo, strict=True):
+                    extended[var.name] = obj
+                result.append(extended)
+        return result
+
     def _complete(self, rule: Rule, free: tuple[TypedName, ...], binding: Mapping_) -> None:
         if free:
             domains = [self.ctx.objects_of(v.types) for v in free]
@@ -504,7 +567,7 @@ class _Reachability:
         for template in self.effects[rule.action_index]:
             if template.kind != "add":
                 continue
-            for mapping in _forall_bindings(template, binding):
+            for mapping in _forall_bindings(self, template, binding):
                 if any(
                     all(ctx.static_holds(lit, mapping) for lit in conj)
                     for conj in template.static_condition
@@ -526,9 +589,23 @@ def _unify(pattern: tuple[str, ...], args: tuple[str, ...]) -> Mapping_ | None:
     return binding
 
 
-def _forall_bindings(template: _EffectTemplate, binding: Mapping_) -> Iterable[Mapping_]:
+def _forall_bindings(reach: _Reachability, template: _EffectTemplate, binding: Mapping_) -> Iterable[Mapping_]:
+    """The bindings of a ``forall`` effect's variables worth looking at (in a stable order).
+
+    When each disjunct of its condition has static atoms over those variables,
+    the bindings come from joining them (only objects that can satisfy the
+    condition); otherwise every typed combination.
+    """
     if not template.variables:
         return (binding,)
+    if template.forall_plans is not None:
+        found: dict[tuple[str, ...], Mapping_] = {}
+        names = [v.name for v in template.variables]
+        for steps, free in template.forall_plans:
+            for mapping in reach.join_bindings(steps, free, binding):
+                if all(mapping[var] in allowed for var, allowed in template.type_checks):
+                    found.setdefault(tuple([mapping[n] for n in names]), mapping)
+        return list(found.values())
     result = []
     for combo in itertools.product(*template.domains):
         extended = dict(binding)
@@ -731,7 +808,7 @@ class _Instantiator:
         fact_ids = self.fact_ids
         try:
             for template in self.reach.effects[rule.action_index]:
-                for inner in _forall_bindings(template, mapping):
+                for inner in _forall_bindings(self.reach, template, mapping):
                     if template.condition is None:
                         target: _Effect | None = unconditional
                     else:

@@ -1,17 +1,26 @@
 """A numeric relaxed-plan heuristic (FF's relaxed plan with numeric subgoaling).
 
 Propositions of the relaxation: the facts, the negations of the facts that some
-condition needs false, and the numeric conditions (``expr >= 0`` / ``expr > 0``;
-an equality is split into two). A relaxed action achieves its add effects one
+condition needs false, and the numeric conditions ``expr >= 0`` / ``expr > 0``
+(an equality is split into two). A relaxed action achieves its add effects one
 layer after it becomes applicable, the negations of its deletes likewise, and a
 numeric condition after ``r`` repetitions when it raises the condition's
-expression by ``δ`` per application (``r = ⌈gap / δ⌉``). ``δ`` is exact and
-state-independent for constant increase/decrease effects on a linear condition;
-for any other effect it is measured in the evaluated state, and an effect that
+expression by ``δ`` per application (``r = ⌈gap / δ⌉``).
+
+``δ`` is exact and state-independent for constant increase/decrease effects on
+a linear condition; an ``assign`` of a constant to the single variable of a
+condition achieves it in one step when the assigned value satisfies it; for any
+other effect ``δ`` is measured in the evaluated state, and an effect that
 *might* raise the expression (but does not here) still counts with one
 repetition. So a condition is only declared unreachable when no reachable action
 can change it in the right direction: the heuristic never calls a state with a
 plan a dead end.
+
+Conditions that differ only in their constant (``current_component == 0``,
+``== 1``, …) form a *family*: sorted by how hard they are, they are achieved in
+that order, so the relaxation walks each family with a cursor instead of
+touching every member at every contributing action (this keeps an evaluation
+linear in the task size on control-flow domains).
 
 The value is the number of action applications in the extracted relaxed plan
 (repetitions included); helpful actions are the applicable actions that achieve
@@ -20,12 +29,13 @@ a subgoal of that plan.
 
 from __future__ import annotations
 
+import bisect
 import heapq
 import math
-from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from hriplan.planner.task import (
+    Binary,
     Const,
     GroundConjunction,
     GroundEffect,
@@ -40,13 +50,19 @@ INFINITY = math.inf
 _EPSILON = 1e-9
 
 
-@dataclass(frozen=True, slots=True)
-class _RelaxedCondition:
-    """``expr >= 0`` (``strict``: ``> 0``)."""
+@dataclass(slots=True)
+class _Family:
+    """Conditions ``expr + constant >= 0`` (or ``> 0``) sharing ``expr``, easiest first."""
 
     expr: NumExpr
-    strict: bool
+    linear: bool
     variables: frozenset[int]
+    single_var: int  # the variable when expr is weight·x, else -1
+    weight: float
+    members: list[int] = field(default_factory=list)  # props, sorted
+    constants: list[float] = field(default_factory=list)
+    stricts: list[bool] = field(default_factory=list)
+    thresholds: list[float] = field(default_factory=list)  # -constant, ascending
 
 
 @dataclass(slots=True)
@@ -55,8 +71,9 @@ class _RelaxedAction:
     pre: tuple[int, ...]
     adds: tuple[int, ...]
     effect: GroundEffect | None
-    static_contributions: tuple[tuple[int, float], ...]  # (condition index, delta)
-    dynamic_contributions: tuple[int, ...]  # condition indices
+    increments: tuple[tuple[int, float], ...] = ()  # (family, delta > 0)
+    assignments: tuple[tuple[int, float], ...] = ()  # (family, value of expr afterwards)
+    dynamic: tuple[int, ...] = ()  # families handled member by member
 
 
 @dataclass(frozen=True, slots=True)
@@ -76,6 +93,21 @@ class Evaluation:
 _DEAD_END = Evaluation(INFINITY, (), ())
 
 
+def _split(cond: NumericCondition) -> list[tuple[NumExpr, bool]]:
+    """``expr op 0`` as one or two ``expr' >= 0`` / ``> 0`` (an equality gives two)."""
+    if cond.op == "==":
+        return [(cond.expr, False), (_negated(cond.expr), False)]
+    return [(cond.expr, cond.op == ">")]
+
+
+def _negated(expr: NumExpr) -> NumExpr:
+    if isinstance(expr, Linear):
+        return Linear(tuple((v, -w) for v, w in expr.terms), -expr.constant)
+    if isinstance(expr, Const):
+        return Const(-expr.value)
+    return Binary("-", Const(0.0), expr)
+
+
 class RelaxedPlanHeuristic:
     """Evaluates states of one :class:`GroundTask` (built once, evaluated many times)."""
 
@@ -83,43 +115,34 @@ class RelaxedPlanHeuristic:
         self.task = task
         n_facts = len(task.facts)
         self.n_facts = n_facts
-        self.negative_props: dict[int, int] = {}
-        self.conditions: list[_RelaxedCondition] = []
-        self._condition_props: dict[NumericCondition, tuple[int, ...]] = {}
         self._next_prop = n_facts
-        self._condition_base: list[int] = []  # prop id of each relaxed condition
+        self.negative_props: dict[int, int] = {}
+        self._condition_props: dict[NumericCondition, tuple[int, ...]] = {}
+        self._family_of_key: dict[object, int] = {}
+        self.families: list[_Family] = []
+        self._pending_members: list[list[tuple[float, bool, int]]] = []
+        self.prop_family: dict[int, tuple[int, int]] = {}
 
         actions: list[_RelaxedAction] = []
         for index, action in enumerate(task.actions):
             pre = self._props(action.precondition)
-            actions.append(self._relaxed(index, pre, action.effect))
+            actions.append(_RelaxedAction(index, pre, action.effect.add, action.effect))
             for conditional in action.conditional:
                 for disjunct in conditional.condition:
-                    actions.append(
-                        self._relaxed(index, tuple(dict.fromkeys(pre + self._props(disjunct))), conditional)
-                    )
+                    both = tuple(dict.fromkeys(pre + self._props(disjunct)))
+                    actions.append(_RelaxedAction(index, both, conditional.add, conditional))
         self.goal_prop = self._new_prop()
         for disjunct in task.goal:
-            actions.append(_RelaxedAction(-1, self._props(disjunct), (self.goal_prop,), None, (), ()))
-        self._finish_contributions(actions)
+            actions.append(_RelaxedAction(-1, self._props(disjunct), (self.goal_prop,), None))
+        self._sort_families()
+        self._contributions(actions)
         self.actions = actions
-        n_props = self._next_prop
-        self.n_props = n_props
-        pre_of: list[list[int]] = [[] for _ in range(n_props)]
-        achievers: list[list[int]] = [[] for _ in range(n_props)]
-        contributors: list[list[int]] = [[] for _ in self.conditions]
+        self.n_props = self._next_prop
+        pre_of: list[list[int]] = [[] for _ in range(self.n_props)]
         for ra_index, ra in enumerate(actions):
             for p in ra.pre:
                 pre_of[p].append(ra_index)
-            for p in ra.adds:
-                achievers[p].append(ra_index)
-            for c, _ in ra.static_contributions:
-                contributors[c].append(ra_index)
-            for c in ra.dynamic_contributions:
-                contributors[c].append(ra_index)
         self.pre_of = [tuple(x) for x in pre_of]
-        self.achievers = [tuple(x) for x in achievers]
-        self.contributors = [tuple(x) for x in contributors]
         self.pre_count = [len(ra.pre) for ra in actions]
         self.no_pre = tuple(i for i, ra in enumerate(actions) if not ra.pre)
         self.negative_list = tuple(self.negative_props.items())
@@ -142,16 +165,33 @@ class RelaxedPlanHeuristic:
         props = self._condition_props.get(cond)
         if props is not None:
             return props
-        parts: list[tuple[NumExpr, bool]]
-        if cond.op == "==":
-            parts = [(cond.expr, False), (_negated(cond.expr), False)]
-        else:
-            parts = [(cond.expr, cond.op == ">")]
         made = []
-        for expr, strict in parts:
-            self.conditions.append(_RelaxedCondition(expr, strict, frozenset(expr.variables())))
+        for expr, strict in _split(cond):
+            if isinstance(expr, Linear):
+                key: object = expr.terms
+                constant = expr.constant
+                base: NumExpr = Linear(expr.terms, 0.0)
+            else:
+                key = ("tree", len(self.families))
+                constant = 0.0
+                base = expr
+            family = self._family_of_key.get(key)
+            if family is None:
+                family = len(self.families)
+                self._family_of_key[key] = family
+                single = isinstance(base, Linear) and len(base.terms) == 1
+                self.families.append(
+                    _Family(
+                        base,
+                        isinstance(base, Linear),
+                        frozenset(base.variables()),
+                        base.terms[0][0] if single and isinstance(base, Linear) else -1,
+                        base.terms[0][1] if single and isinstance(base, Linear) else 0.0,
+                    )
+                )
+                self._pending_members.append([])
             prop = self._new_prop()
-            self._condition_base.append(prop)
+            self._pending_members[family].append((constant, strict, prop))
             made.append(prop)
         props = tuple(made)
         self._condition_props[cond] = props
@@ -164,32 +204,23 @@ class RelaxedPlanHeuristic:
             props.extend(self._condition(cond))
         return tuple(props)
 
-    def _relaxed(self, parent: int, pre: tuple[int, ...], effect: GroundEffect) -> _RelaxedAction:
-        adds = list(effect.add)
-        # negations needed by some condition are created lazily; deletes are
-        # resolved after all conditions are known (see _finish_contributions)
-        return _RelaxedAction(parent, pre, tuple(adds), effect, (), ())
+    def _sort_families(self) -> None:
+        for index, family in enumerate(self.families):
+            # easiest first: largest constant, then non-strict before strict
+            pending = sorted(self._pending_members[index], key=lambda m: (-m[0], m[1], m[2]))
+            for position, (constant, strict, prop) in enumerate(pending):
+                family.members.append(prop)
+                family.constants.append(constant)
+                family.stricts.append(strict)
+                family.thresholds.append(-constant)
+                self.prop_family[prop] = (index, position)
+        del self._pending_members
 
-    def _finish_contributions(self, actions: list[_RelaxedAction]) -> None:
-        # Conditions with the same variable part (differing only in the constant)
-        # form a family: an effect changes all of them by the same delta.
-        family_of_key: dict[object, int] = {}
-        families: list[list[int]] = []
-        family_expr: list[_RelaxedCondition] = []
-        for c_index, cond in enumerate(self.conditions):
-            expr = cond.expr
-            key: object = expr.terms if isinstance(expr, Linear) else ("tree", c_index)
-            family = family_of_key.get(key)
-            if family is None:
-                family = len(families)
-                family_of_key[key] = family
-                families.append([])
-                family_expr.append(cond)
-            families[family].append(c_index)
+    def _contributions(self, actions: list[_RelaxedAction]) -> None:
         by_var: dict[int, list[int]] = {}
-        for family, members in enumerate(families):
-            for var in sorted(self.conditions[members[0]].variables):
-                by_var.setdefault(var, []).append(family)
+        for index, family in enumerate(self.families):
+            for var in sorted(family.variables):
+                by_var.setdefault(var, []).append(index)
         for ra in actions:
             effect = ra.effect
             if effect is None:
@@ -203,16 +234,24 @@ class RelaxedPlanHeuristic:
             for var in sorted({a.var for a in effect.numeric}):
                 for family in by_var.get(var, ()):
                     touched[family] = None
-            static: list[tuple[int, float]] = []
+            increments: list[tuple[int, float]] = []
+            assignments: list[tuple[int, float]] = []
             dynamic: list[int] = []
-            for family in touched:
-                delta = _constant_delta(family_expr[family], effect)
-                if delta is None:
-                    dynamic.extend(families[family])
-                elif delta > 0:
-                    static.extend((c_index, delta) for c_index in families[family])
-            ra.static_contributions = tuple(static)
-            ra.dynamic_contributions = tuple(dynamic)
+            for index in touched:
+                family = self.families[index]
+                delta = _constant_delta(family, effect)
+                if delta is not None:
+                    if delta > 0:
+                        increments.append((index, delta))
+                    continue
+                value = _constant_assignment(family, effect)
+                if value is not None:
+                    assignments.append((index, value))
+                else:
+                    dynamic.append(index)
+            ra.increments = tuple(increments)
+            ra.assignments = tuple(assignments)
+            ra.dynamic = tuple(dynamic)
 
     # -------------------------------------------------------------- evaluation
     def evaluate(self, state: State) -> Evaluation:
@@ -221,79 +260,139 @@ class RelaxedPlanHeuristic:
         facts, values = state
         n_props = self.n_props
         level = [INFINITY] * n_props
+        done = bytearray(n_props)
         supporter = [-1] * n_props
         repetitions: dict[int, int] = {}
         counter = self.pre_count[:]
-        ra_level = [INFINITY] * len(self.actions)
-        frontier: list[int] = []  # level-0 props
+        actions = self.actions
+        ra_level = [INFINITY] * len(actions)
+        frontier: list[int] = []
         bits = facts
         while bits:
             low = bits & -bits
-            p = low.bit_length() - 1
-            level[p] = 0
-            frontier.append(p)
+            frontier.append(low.bit_length() - 1)
             bits ^= low
         for fact, prop in self.negative_list:
             if not facts >> fact & 1:
-                level[prop] = 0
                 frontier.append(prop)
-        conditions = self.conditions
-        base = self._condition_base
-        gaps: list[float] = [0.0] * len(conditions)
-        for c_index, cond in enumerate(conditions):
-            value = cond.expr.evaluate(values)
-            if value > 0 or (value == 0 and not cond.strict):
-                prop = base[c_index]
-                level[prop] = 0
-                frontier.append(prop)
-            else:
-                gaps[c_index] = -value
+        families = self.families
+        n_families = len(families)
+        family_value = [0.0] * n_families
+        cursor = [0] * n_families
+        for index, family in enumerate(families):
+            value = family.expr.evaluate(values)
+            family_value[index] = value
+            position = 0
+            constants = family.constants
+            stricts = family.stricts
+            members = family.members
+            size = len(members)
+            while position < size:
+                total = value + constants[position]
+                if total > 0 or (total == 0 and not stricts[position]):
+                    frontier.append(members[position])
+                    position += 1
+                else:
+                    break
+            cursor[index] = position
+        for p in frontier:
+            level[p] = 0
+            done[p] = 1
         goal_prop = self.goal_prop
-        if level[goal_prop] == 0:
+        if done[goal_prop]:
             return Evaluation(0, (), ())
 
-        actions = self.actions
         pre_of = self.pre_of
         heap: list[tuple[float, int]] = []
-        current = 0.0
+        increment_front: list[list[tuple[float, float, int]]] = [[] for _ in range(n_families)]
+        assign_front: list[list[tuple[float, int, int]]] = [[] for _ in range(n_families)]
+        scheduled = [INFINITY] * n_families
+        level0_actions: list[int] = []
+        changed_values: list[float] | None = None
+
+        def best_for(index: int, position: int) -> tuple[float, int, int]:
+            """(level, relaxed action, repetitions) achieving member ``position`` of a family."""
+            family = families[index]
+            gap = -(family_value[index] + family.constants[position])
+            strict = family.stricts[position]
+            best = (INFINITY, -1, 0)
+            for at, delta, ra_index in increment_front[index]:
+                reps = _repetitions(gap, delta, strict)
+                if at + reps < best[0]:
+                    best = (at + reps, ra_index, reps)
+            for at, bound, ra_index in assign_front[index]:
+                if bound > position and at + 1 < best[0]:
+                    best = (at + 1, ra_index, 1)
+            return best
+
+        def schedule(index: int) -> None:
+            family = families[index]
+            position = cursor[index]
+            members = family.members
+            while position < len(members) and done[members[position]]:
+                position += 1
+            cursor[index] = position
+            if position >= len(members):
+                return
+            at = best_for(index, position)[0]
+            if at < scheduled[index]:
+                scheduled[index] = at
+                heapq.heappush(heap, (at, n_props + index))
 
         def fire(ra_index: int, at: float) -> None:
+            nonlocal changed_values
             ra_level[ra_index] = at
             ra = actions[ra_index]
+            if at == 0:
+                level0_actions.append(ra_index)
             nxt = at + 1
             for q in ra.adds:
                 if level[q] > nxt:
                     level[q] = nxt
                     supporter[q] = ra_index
                     heapq.heappush(heap, (nxt, q))
-            for c_index, delta in ra.static_contributions:
-                q = base[c_index]
-                if level[q] <= nxt:
-                    continue
-                reps = _repetitions(gaps[c_index], delta, conditions[c_index].strict)
-                if level[q] > at + reps:
-                    level[q] = at + reps
-                    supporter[q] = ra_index
-                    repetitions[q] = reps
-                    heapq.heappush(heap, (at + reps, q))
-            if ra.dynamic_contributions:
+            for index, delta in ra.increments:
+                front = increment_front[index]
+                if not front or delta > front[-1][1]:
+                    front.append((at, delta, ra_index))
+                    schedule(index)
+            for index, value in ra.assignments:
+                family = families[index]
+                bound = _satisfied_prefix(family, value)
+                front_a = assign_front[index]
+                if bound > cursor[index] and (not front_a or bound > front_a[-1][1]):
+                    front_a.append((at, bound, ra_index))
+                    schedule(index)
+            if ra.dynamic:
                 effect = ra.effect
                 assert effect is not None
                 changed = list(values)
                 for assignment in effect.numeric:
                     changed[assignment.var] = assignment.new_value(changed[assignment.var], values)
-                for c_index in ra.dynamic_contributions:
-                    q = base[c_index]
-                    if level[q] <= nxt:
-                        continue
-                    cond = conditions[c_index]
-                    delta = cond.expr.evaluate(changed) - cond.expr.evaluate(values)
-                    reps = _repetitions(gaps[c_index], delta, cond.strict) if delta > 0 else 1
-                    if level[q] > at + reps:
-                        level[q] = at + reps
-                        supporter[q] = ra_index
-                        repetitions[q] = reps
-                        heapq.heappush(heap, (at + reps, q))
+                for index in ra.dynamic:
+                    family = families[index]
+                    before = family_value[index]
+                    after = family.expr.evaluate(changed)
+                    delta = after - before
+                    members = family.members
+                    for position in range(cursor[index], len(members)):
+                        q = members[position]
+                        if done[q] or level[q] <= nxt:
+                            continue
+                        gap = -(before + family.constants[position])
+                        reps = _repetitions(gap, delta, family.stricts[position]) if delta > 0 else 1
+                        if level[q] > at + reps:
+                            level[q] = at + reps
+                            supporter[q] = ra_index
+                            repetitions[q] = reps
+                            heapq.heappush(heap, (at + reps, q))
+
+        def reached(p: int, at: float) -> None:
+            done[p] = 1
+            for ra_index in pre_of[p]:
+                counter[ra_index] -= 1
+                if counter[ra_index] == 0:
+                    fire(ra_index, at)
 
         for ra_index in self.no_pre:
             fire(ra_index, 0)
@@ -302,19 +401,37 @@ class RelaxedPlanHeuristic:
                 counter[ra_index] -= 1
                 if counter[ra_index] == 0:
                     fire(ra_index, 0)
-        while level[goal_prop] == INFINITY:
+        while not done[goal_prop]:
             if not heap:
                 return _DEAD_END
             current, p = heapq.heappop(heap)
-            if current > level[p]:
+            if p >= n_props:
+                index = p - n_props
+                if scheduled[index] != current:
+                    continue
+                scheduled[index] = INFINITY
+                position = cursor[index]
+                members = families[index].members
+                if position < len(members) and not done[members[position]]:
+                    at, ra_index, reps = best_for(index, position)
+                    if at <= current:
+                        q = members[position]
+                        if level[q] > current or supporter[q] < 0:
+                            level[q] = current
+                            supporter[q] = ra_index
+                            repetitions[q] = reps
+                        cursor[index] = position + 1
+                        reached(q, current)
+                schedule(index)
                 continue
-            for ra_index in pre_of[p]:
-                counter[ra_index] -= 1
-                if counter[ra_index] == 0:
-                    fire(ra_index, current)
-        if level[goal_prop] == INFINITY:
-            return _DEAD_END
-        return self._extract(level, supporter, repetitions, ra_level, gaps, values)
+            if done[p] or current > level[p]:
+                continue
+            reached(p, current)
+            family_position = self.prop_family.get(p)
+            if family_position is not None:
+                schedule(family_position[0])
+        del changed_values
+        return self._extract(level, supporter, repetitions, ra_level, level0_actions)
 
     def _extract(
         self,
@@ -322,20 +439,19 @@ class RelaxedPlanHeuristic:
         supporter: list[int],
         repetitions: dict[int, int],
         ra_level: list[float],
-        gaps: list[float],
-        values: Sequence[float],
+        level0_actions: list[int],
     ) -> Evaluation:
         actions = self.actions
         counts: dict[int, int] = {}
         order: dict[int, float] = {}
         marked = {self.goal_prop}
         stack = [self.goal_prop]
-        subgoals: list[int] = []
+        subgoals: set[int] = set()
         while stack:
             p = stack.pop()
             ra_index = supporter[p]
             if p != self.goal_prop:
-                subgoals.append(p)
+                subgoals.add(p)
             ra = actions[ra_index]
             if ra.parent >= 0:
                 reps = repetitions.get(p, 1)
@@ -349,54 +465,50 @@ class RelaxedPlanHeuristic:
                     marked.add(q)
                     stack.append(q)
         value = float(sum(counts.values()))
-        helpful: set[int] = set()
-        base = self._condition_base
-        n_facts = self.n_facts
+        subgoal_positions: dict[int, int] = {}  # family -> easiest subgoal position
         for p in subgoals:
-            if p < n_facts or p in self._negative_values():
-                candidates = self.achievers[p]
-            else:
-                candidates = self.contributors[self._condition_index(p)]
-            for ra_index in candidates:
-                if ra_level[ra_index] == 0:
-                    parent = actions[ra_index].parent
-                    if parent >= 0:
-                        helpful.add(parent)
-        del base, gaps, values
+            fp = self.prop_family.get(p)
+            if fp is not None and subgoal_positions.get(fp[0], 1 << 60) > fp[1]:
+                subgoal_positions[fp[0]] = fp[1]
+        helpful: set[int] = set()
+        for ra_index in level0_actions:
+            ra = actions[ra_index]
+            if ra.parent < 0 or ra.parent in helpful:
+                continue
+            if any(q in subgoals for q in ra.adds):
+                helpful.add(ra.parent)
+                continue
+            if any(index in subgoal_positions for index, _ in ra.increments) or any(
+                index in subgoal_positions for index in ra.dynamic
+            ):
+                helpful.add(ra.parent)
+                continue
+            for index, value_after in ra.assignments:
+                position = subgoal_positions.get(index)
+                if position is not None and _satisfied_prefix(self.families[index], value_after) > position:
+                    helpful.add(ra.parent)
+                    break
         plan = tuple(
             (parent, counts[parent]) for parent in sorted(counts, key=lambda a: (order[a], a))
         )
         return Evaluation(value, tuple(sorted(helpful)), plan)
 
-    def _negative_values(self) -> frozenset[int]:
-        cached = getattr(self, "_negative_cache", None)
-        if cached is None:
-            cached = frozenset(self.negative_props.values())
-            self._negative_cache = cached
-        return cached
 
-    def _condition_index(self, prop: int) -> int:
-        cached = getattr(self, "_condition_index_cache", None)
-        if cached is None:
-            cached = {p: i for i, p in enumerate(self._condition_base)}
-            self._condition_index_cache = cached
-        return cached[prop]
+def _satisfied_prefix(family: _Family, value: float) -> int:
+    """How many members (from the easiest) hold when the family's expression equals ``value``."""
+    if math.isnan(value):
+        return 0
+    bound = bisect.bisect_right(family.thresholds, value)
+    # at equality only the non-strict members hold; they sort before the strict ones
+    while bound > 0 and family.thresholds[bound - 1] == value and family.stricts[bound - 1]:
+        bound -= 1
+    return bound
 
 
-def _negated(expr: NumExpr) -> NumExpr:
-    if isinstance(expr, Linear):
-        return Linear(tuple((v, -w) for v, w in expr.terms), -expr.constant)
-    if isinstance(expr, Const):
-        return Const(-expr.value)
-    from hriplan.planner.task import Binary
-
-    return Binary("-", Const(0.0), expr)
-
-
-def _constant_delta(cond: _RelaxedCondition, effect: GroundEffect) -> float | None:
-    """Exact change of a linear condition's expression per application, or None."""
-    expr = cond.expr
-    if not isinstance(expr, Linear):
+def _constant_delta(family: _Family, effect: GroundEffect) -> float | None:
+    """Exact change of a linear family's expression per application, or None."""
+    expr = family.expr
+    if not family.linear or not isinstance(expr, Linear):
         return None
     weights = dict(expr.terms)
     delta = 0.0
@@ -410,6 +522,19 @@ def _constant_delta(cond: _RelaxedCondition, effect: GroundEffect) -> float | No
         step = rhs.value if assignment.op == "increase" else -rhs.value
         delta += weight * step
     return delta
+
+
+def _constant_assignment(family: _Family, effect: GroundEffect) -> float | None:
+    """The family's value after ``assign x c`` when the family is ``w·x``, else None."""
+    if family.single_var < 0:
+        return None
+    relevant = [a for a in effect.numeric if a.var == family.single_var]
+    if len(relevant) != 1:
+        return None
+    (assignment,) = relevant
+    if assignment.op != "assign" or not isinstance(assignment.expr, Const):
+        return None
+    return family.weight * assignment.expr.value
 
 
 def _repetitions(gap: float, delta: float, strict: bool) -> int:

@@ -99,8 +99,15 @@ class _Searcher:
         task = self.task
         state = task.init
         plan: list[int] = []
-        on_path: set[State] = {state}
+        # hashes of the states where a decision was taken: coming back to one would
+        # repeat the same moves for ever (a hash collision only makes hill climbing
+        # give up early, and GBFS then decides)
+        on_path: set[int] = set()
         evaluation: Evaluation | None = None
+        # Brent's cycle detection along forced chains: compare with one saved state
+        # whose distance doubles, instead of hashing every state of the chain
+        saved: State | None = None
+        power = chain = 1
         while not task.is_goal(state):
             self.tick()
             applicable = task.applicable(state)
@@ -110,13 +117,23 @@ class _Searcher:
                 self.expanded += 1
                 self.generated += 1
                 successor = task.actions[applicable[0]].apply(state)
-                if successor in on_path:
+                if successor == saved:
                     return None
+                if chain == power:
+                    saved = successor
+                    power *= 2
+                    chain = 0
+                chain += 1
                 plan.append(applicable[0])
-                on_path.add(successor)
                 state = successor
                 evaluation = None
                 continue
+            saved = None
+            power = chain = 1
+            key = hash(state)
+            if key in on_path:
+                return None
+            on_path.add(key)
             if evaluation is None:
                 evaluation = self.evaluate(state)
             if evaluation.dead_end:
@@ -129,13 +146,11 @@ class _Searcher:
             if jump is None:
                 return None
             steps, state, evaluation = jump
-            for step in steps:
-                plan.append(step)
-            on_path.add(state)
+            plan.extend(steps)
         return plan
 
     def lookahead(
-        self, state: State, evaluation: Evaluation, on_path: set[State]
+        self, state: State, evaluation: Evaluation, on_path: set[int]
     ) -> tuple[list[int], State, Evaluation | None] | None:
         actions = self.task.actions
         remaining = [[a, reps] for a, reps in evaluation.relaxed_plan]
@@ -150,7 +165,7 @@ class _Searcher:
                 action = actions[action_index]
                 while reps > 0 and action.applicable(current):
                     successor = action.apply(current)
-                    if successor in seen or successor in on_path:
+                    if successor in seen or hash(successor) in on_path:
                         reps = 0
                         break
                     seen.add(successor)
@@ -170,7 +185,7 @@ class _Searcher:
         return None
 
     def improve(
-        self, state: State, evaluation: Evaluation, on_path: set[State], *, helpful_only: bool
+        self, state: State, evaluation: Evaluation, on_path: set[int], *, helpful_only: bool
     ) -> tuple[list[int], State, Evaluation | None] | None:
         """Breadth-first search over helpful actions for a strictly better state."""
         task = self.task
@@ -190,7 +205,7 @@ class _Searcher:
                     continue
                 successor = action.apply(current)
                 self.generated += 1
-                if successor in parents or successor in on_path:
+                if successor in parents or hash(successor) in on_path:
                     continue
                 parents[successor] = (current, action_index)
                 if task.is_goal(successor):
