@@ -22,6 +22,7 @@ from fastapi import WebSocket, WebSocketDisconnect
 from jinja2 import Environment
 
 from hriplan.errors import HriplanError
+from hriplan.execution.view import describe
 from hriplan.robots.base import (
     BatteryLow,
     CallSupervisor,
@@ -326,19 +327,16 @@ class LiveSession:
                     {"at": self._clock(), "cause": str(record.get("cause", "")),
                      "plan_length": record.get("length")}
                 )
-                self._log("replan", f"replan: {record.get('cause', '')}")
         elif kind == "action":
             self.actions += 1
             self._refresh_plan()
             self._log("action", str(record.get("step", "")))
-        elif kind == "answer":
-            verdict = "" if record.get("plausible") is None else (
-                " (plausible)" if record.get("plausible") else " (not plausible)"
-            )
-            self._log("answer", f"{record.get('component')}: {record.get('value')}{verdict}")
         elif kind == "safe_stop":
             self.alerts.append(str(record.get("reason", "")))
-            self._log("alert", f"safe stop: {record.get('reason', '')}")
+        if kind != "action":
+            # The same wording as the command line's live view (hriplan.execution.view).
+            for line in describe(record, speech=False):
+                self._log(line.kind, line.text.strip())
         self.publish()
 
     def _refresh_plan(self) -> None:

@@ -43,7 +43,10 @@
     });
   }
 
+  let ended = false;
+
   function render(state) {
+    ended = ["waiting", "running", "paused"].indexOf(state.status) < 0;
     const status = $("status");
     status.textContent = state.status;
     status.className = "status status-" + state.status;
@@ -83,7 +86,7 @@
       if (message.type === "state") render(message.state);
     };
     socket.onclose = function (event) {
-      if (event.code === 4401 || event.code === 4404) return;
+      if (event.code === 4401 || event.code === 4404 || ended) return;
       window.setTimeout(connect, 1500);
     };
   }
