@@ -1246,7 +1246,7 @@ class _ProblemBuilder(_Builder):
         if node is None:
             return (), ()
         self.context = "(:init)"
-        atoms: dict[Atom, None] = {}
+        atoms: list[Atom] = []
         values: dict[FluentRef, tuple[NumericInit, _List]] = {}
         predicates = self.predicates
         functions = self.functions
@@ -1265,7 +1265,7 @@ class _ProblemBuilder(_Builder):
                         key = (head, args)  # a tuple key hashes in C; an Atom does not
                         if key not in seen_atoms:
                             seen_atoms.add(key)
-                            atoms[Atom(head, args)] = None
+                            atoms.append(Atom(head, args))
                             continue
                 elif head == "=" and len(items) == 3:
                     target, value_node = items[1], items[2]
@@ -1322,10 +1322,10 @@ class _ProblemBuilder(_Builder):
                 self.unsupported("timed initial literals are not supported", fact)
             else:
                 atom = self.atom(fact, {})
-                if atom in atoms:
+                if (atom.predicate, atom.args) in seen_atoms:
                     self.warn(f"fact {_atom_text(atom)} is listed twice", fact)
                     continue
-                atoms[atom] = None
+                atoms.append(atom)
                 seen_atoms.add((atom.predicate, atom.args))
         return tuple(atoms), tuple(entry[0] for entry in values.values())
 
