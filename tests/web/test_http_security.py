@@ -223,3 +223,27 @@ def test_uploads_are_limited_and_checked(web_server: RunningServer) -> None:
     )
     assert saved.status_code == 422 and saved.json()["issues"]
     assert web_server.store.task_yaml("mine") is None
+
+
+def test_spanish_session_gets_a_spanish_tablet(web_server: RunningServer) -> None:
+    client, token = signed_in(web_server)
+    client.post("/patients", data={"code": "P-ES1", "csrf_token": token})
+    created = client.post(
+        "/sessions",
+        data={"patient_code": "P-ES1", "task": "barthel", "lang": "es", "csrf_token": token},
+    )
+    assert created.status_code == 303, created.text
+    live = web_server.app.state.manager.get(created.headers["location"].rsplit("/", 1)[-1])
+    tablet = httpx.Client(base_url=web_server.base_url, follow_redirects=False)
+    paired = tablet.post(
+        "/tablet/pair",
+        data={"code": live.pairing_code, "csrf_token": csrf_of(tablet.get("/tablet").text)},
+    )
+    assert paired.status_code == 303
+    page = tablet.get("/tablet").text
+    assert '<html lang="es">' in page and "Necesito ayuda" in page
+    refused = client.post(
+        "/sessions",
+        data={"patient_code": "P-ES1", "task": "barthel", "lang": "fr", "csrf_token": token},
+    )
+    assert refused.status_code == 400 and "unsupported language" in refused.text

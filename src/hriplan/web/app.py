@@ -153,7 +153,8 @@ ClinicianDep = Annotated[Clinician, Depends(require_clinician)]
 
 def build_app(config: WebConfig) -> FastAPI:
     """Create the application; storage opens now, sessions left live are marked interrupted."""
-    config.data_dir.mkdir(parents=True, exist_ok=True)
+    # Patient codes and answers live here: readable by this user only.
+    config.data_dir.mkdir(mode=0o700, parents=True, exist_ok=True)
     store = Store(config.database_url)
     interrupted = store.mark_interrupted()
     if interrupted:
