@@ -111,3 +111,26 @@ def test_random_text_raises_only_plan_format_errors() -> None:
             assert str(error).startswith("fuzz.txt:")
             continue
         assert all(step.name and step.name == step.name.lower() for step in steps)
+
+
+def test_metric_ff_full_output_with_cost_and_search_trace() -> None:
+    output = """
+ff: search configuration is Enforced Hill-Climbing, then A*epsilon with weight 5.
+Metric is ((1.00*[RF0](MISSION-LENGTH)) - () + 0.00)
+
+Cueing down from goal distance:    2 into depth [1]
+                                   1            [1]
+                                   0
+
+ff: found legal plan as follows
+step    0: TAKE_IMAGE REGION_1
+        1: GO_TO REGION_1 BASE_3
+plan cost: 4101.064941
+
+time spent:    0.00 seconds instantiating 90 easy, 0 hard action templates
+               0.00 seconds total time
+"""
+    assert parse_plan_text(output) == (
+        PlanStep("take_image", ("region_1",)),
+        PlanStep("go_to", ("region_1", "base_3")),
+    )
