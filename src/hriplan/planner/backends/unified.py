@@ -109,10 +109,6 @@ class ConvertedTask:
     objects: Mapping[str, Any]
 
 
-def _fraction(value: float) -> Fraction | int:
-    return int(value) if float(value).is_integer() else Fraction(str(value))
-
-
 class _Converter:
     """Builds one UP problem from one domain + problem pair."""
 
@@ -181,8 +177,7 @@ class _Converter:
             problem._add_user_type(self._named_type(type_def.name))
         for predicate in self.domain.predicates:
             fluent = up.Fluent(
-                predicate.name, self.tm.BoolType(), self._signature(predicate.parameters,
-                                                                     predicate.name), self.env
+                predicate.name, self.tm.BoolType(), self._signature(predicate.parameters), self.env
             )
             self.fluents[predicate.name] = fluent
             problem.add_fluent(fluent, default_initial_value=False)
@@ -190,8 +185,7 @@ class _Converter:
             if function.name == "total-time":
                 continue
             fluent = up.Fluent(
-                function.name, self.tm.RealType(), self._signature(function.parameters,
-                                                                    function.name), self.env
+                function.name, self.tm.RealType(), self._signature(function.parameters), self.env
             )
             self.fluents[function.name] = fluent
             problem.add_fluent(fluent)
@@ -224,7 +218,7 @@ class _Converter:
                 problem.add_quality_metric(up.metrics.MaximizeExpressionOnFinalState(expression))
         return ConvertedTask(problem, actions, dict(self.objects))
 
-    def _signature(self, parameters: Sequence[TypedName], owner: str) -> OrderedDict[str, Any]:
+    def _signature(self, parameters: Sequence[TypedName]) -> OrderedDict[str, Any]:
         signature: OrderedDict[str, Any] = OrderedDict()
         for index, parameter in enumerate(parameters):
             # Widening (either a b) to object is sound for a declaration: arguments are
