@@ -71,6 +71,7 @@ from hriplan.pddl.model import (
     is_variable,
 )
 from hriplan.pddl.typing_index import TypeHierarchy
+from hriplan.pddl.writer import format_atom, format_fluent
 
 _T = TypeVar("_T")
 
@@ -1301,11 +1302,11 @@ class _ProblemBuilder(_Builder):
                     if previous[0].value != value:
                         line, column = self.src.line_col(previous[1].pos)
                         self.semantic(
-                            f"{_fluent_text(fluent)} is given two values",
+                            f"{format_fluent(fluent)} is given two values",
                             fact,
                             f"the first one is at line {line}, column {column}",
                         )
-                    self.warn(f"{_fluent_text(fluent)} is initialised twice", fact)
+                    self.warn(f"{format_fluent(fluent)} is initialised twice", fact)
                     continue
                 values[fluent] = (NumericInit(fluent, value), fact)
                 seen_fluents.add((fluent.function, fluent.args))
@@ -1323,7 +1324,7 @@ class _ProblemBuilder(_Builder):
             else:
                 atom = self.atom(fact, {})
                 if (atom.predicate, atom.args) in seen_atoms:
-                    self.warn(f"fact {_atom_text(atom)} is listed twice", fact)
+                    self.warn(f"fact {format_atom(atom)} is listed twice", fact)
                     continue
                 atoms.append(atom)
                 seen_atoms.add((atom.predicate, atom.args))
@@ -1396,14 +1397,6 @@ def _mentions_total_time(expression: Expression) -> bool:
     if isinstance(expression, Negate):
         return _mentions_total_time(expression.operand)
     return False
-
-
-def _fluent_text(fluent: FluentRef) -> str:
-    return "(" + " ".join((fluent.function, *fluent.args)) + ")"
-
-
-def _atom_text(atom: Atom) -> str:
-    return "(" + " ".join((atom.predicate, *atom.args)) + ")"
 
 
 # ------------------------------------------------------------------- public API
