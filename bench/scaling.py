@@ -84,11 +84,12 @@ def child(task_file: Path, problem_file: Path, timeout: float) -> None:
     problem_file.write_text(write_problem(compiled.problem), encoding="utf-8")
     from hriplan.model.domain import domain_path
 
+    planner = get_planner("builtin")  # imports the planner's modules outside the timing
     parse_started = time.perf_counter()
     domain = load_domain(domain_path())
     problem = load_problem(problem_file, domain)
     parsed_at = time.perf_counter()
-    result = get_planner("builtin").solve(domain, problem, timeout=timeout)
+    result = planner.solve(domain, problem, timeout=timeout)
     finished = time.perf_counter()
     valid = validate_plan(domain, problem, result.plan).valid if result.plan else None
     print(json.dumps({
