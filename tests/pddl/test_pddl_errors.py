@@ -534,3 +534,10 @@ def test_reported_position_survives_any_layout() -> None:
         error = _domain_error(text)
         assert (error.line, error.column) == (line, column), repr(text)
         assert error.message == "undefined predicate 'zzz'"
+
+
+def test_number_out_of_range() -> None:
+    error = _problem_error(_replace(PROBLEM, "(= (fuel t1) 3)", "(= (fuel t1) 1e400)"))
+    assert (error.line, error.column, error.message) == (4, 23, "number '1e400' is out of range")
+    error = _domain_error(_replace(DOMAIN, "(> (fuel ?t) 0)", "(> (fuel ?t) -1e999)"))
+    assert error.message == "number '-1e999' is out of range"

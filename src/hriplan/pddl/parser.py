@@ -21,6 +21,7 @@ from __future__ import annotations
 import bisect
 import difflib
 import gc
+import math
 import re
 import warnings
 from collections.abc import Callable, Iterable, Sequence
@@ -421,6 +422,13 @@ class _Builder:
             self.syntax(f"expected {what} in parentheses, found '{node.text}'", node)
         return node
 
+    def number(self, node: _Sym) -> float:
+        """The value of a numeric literal; one too large for a float is an error."""
+        value = float(node.text)
+        if not math.isfinite(value):
+            self.syntax(f"number '{node.text}' is out of range", node)
+        return value
+
     def check_integer_slot(self, node: _Node) -> None:
         """Warn for ``1.0`` (or ``2.5``) where :action-costs expects an integer cost."""
         if not self.integer_costs or not isinstance(node, _Sym) or not _is_number(node.text):
@@ -675,7 +683,7 @@ class _Builder:
         if isinstance(node, _Sym):
             text = node.text
             if _is_number(text):
-                return Number(float(text))
+                return Number(self.number(node))
             if text == TOTAL_TIME and self.in_metric:
                 return FluentRef(TOTAL_TIME)
             if text in self.functions or (not self.checked and not is_variable(text)):
@@ -1282,10 +1290,14 @@ class _ProblemBuilder(_Builder):
                         function = functions.get(name)
                         if function is not None:
                             args = self.ground_args(target.items, function.parameters)
-                            if args is not None and (name, args) not in seen_fluents:
+                            value = float(value_node.text)
+                            if (
+                                args is not None
+                                and (name, args) not in seen_fluents
+                                and math.isfinite(value)
+                            ):
                                 seen_fluents.add((name, args))
                                 fluent = FluentRef(name, args)
-                                value = float(value_node.text)
                                 values[fluent] = (NumericInit(fluent, value), item)
                                 continue
             fact = self.list_node(item, "a fact")
@@ -1356,11 +1368,11 @@ class _ProblemBuilder(_Builder):
 
     def init_value(self, node: _Node) -> float:
         if isinstance(node, _Sym) and _is_number(node.text):
-            return float(node.text)
+            return self.number(node)
         if isinstance(node, _List) and node.head() == "-" and len(node.items) == 2:
             inner = node.items[1]
             if isinstance(inner, _Sym) and _is_number(inner.text):
-                return -float(inner.text)
+                return -self.number(inner)
         self.syntax("an initial value must be a number", node)
 
     def metric(self, node: _List | None) -> Metric | None:
