@@ -104,7 +104,8 @@ class LiftedContext:
         self.problem = problem
         hierarchy = TypeHierarchy(domain.types)
         self.by_type = objects_by_type(hierarchy, problem_objects(domain, problem))
-        self.may_become_true = tuple(dict.fromkeys(may_become_true))
+        # sorted: callers often pass a set, whose order changes with PYTHONHASHSEED
+        self.may_become_true = tuple(sorted(set(may_become_true), key=lambda a: (a.predicate, a.args)))
         self.flat_effects = [flatten_effect(a.effect) for a in domain.actions]
         fluent_preds: dict[str, None] = {}
         fluent_functions: dict[str, None] = {}
@@ -153,6 +154,9 @@ class LiftedContext:
         if isinstance(expr, BinaryOp):
             return self.expression_is_static(expr.left) and self.expression_is_static(expr.right)
         return self.expression_is_static(expr.operand)
+
+    def predicate_is_static(self, name: str) -> bool:
+        return name not in self.fluent_predicates
 
     def compile_literal(self, literal: AtomLiteral | EqualityLiteral | NumericLiteral) -> CompiledLiteral:
         if isinstance(literal, AtomLiteral):
@@ -255,6 +259,8 @@ class Rule:
     static_filters: tuple[CompiledLiteral, ...]
     type_checks: tuple[tuple[str, frozenset[str]], ...]
     has_fluent_body: bool
+    missing: int = 0
+    """Nullary fluent body atoms not reached yet: the rule joins only once they all are."""
     plans: dict[int, tuple[list[_JoinStep], tuple[TypedName, ...]]] = field(default_factory=dict)
 
 
@@ -335,6 +341,7 @@ class _Reachability:
         self.indexes: dict[str, dict[tuple[int, ...], dict[tuple[str, ...], list[tuple[str, ...]]]]] = {}
         self.rules: list[Rule] = []
         self.triggers: dict[str, list[tuple[Rule, int]]] = {}
+        self.arming: dict[str, list[Rule]] = {}
         self.instances: dict[tuple[int, tuple[str, ...]], None] = {}
         self.effects: list[list[_EffectTemplate]] = []
 
@@ -370,10 +377,18 @@ class _Reachability:
             for conj in to_dnf(action.precondition, ctx.objects_of, existential_variables=True):
                 variables = action.parameters + conj.variables
                 literals = ctx.compile_conjunct(conj)
-                body = tuple((name, args) for kind, name, args, _ in literals if kind in (_STATIC_POS, _FLUENT_POS))
-                static_flags = [
-                    kind == _STATIC_POS for kind, _, _, _ in literals if kind in (_STATIC_POS, _FLUENT_POS)
+                nullary = tuple(
+                    dict.fromkeys(name for kind, name, args, _ in literals if kind == _FLUENT_POS and not args)
+                )
+                # nullary fluent atoms (flags such as can_continue) arm the rule instead of
+                # triggering a join each: the join runs once when the last one is reached
+                joined = [
+                    (kind, name, args)
+                    for kind, name, args, _ in literals
+                    if kind == _STATIC_POS or (kind == _FLUENT_POS and args)
                 ]
+                body = tuple(dict.fromkeys((name, args) for _, name, args in joined))
+                static_flags = [ctx.predicate_is_static(name) for name, _ in body]
                 type_checks = tuple(
                     (v.name, frozenset(ctx.objects_of(v.types))) for v in variables if v.types != ("object",)
                 )
@@ -388,14 +403,15 @@ class _Reachability:
                     tuple(lit for lit in literals if ctx.is_static_filter(lit)),
                     type_checks,
                     has_fluent,
+                    missing=len(nullary),
                 )
-                if has_fluent:
-                    for pos, (predicate, _) in enumerate(body):
-                        if not static_flags[pos]:
-                            rule.plans[pos] = _plan_join(body, pos, variables, static_flags)
-                            self.triggers.setdefault(predicate, []).append((rule, pos))
-                else:
-                    rule.plans[-1] = _plan_join(body, -1, variables, static_flags)
+                for predicate in nullary:
+                    self.arming.setdefault(predicate, []).append(rule)
+                rule.plans[-1] = _plan_join(body, -1, variables, static_flags)
+                for pos, (predicate, _) in enumerate(body):
+                    if not static_flags[pos]:
+                        rule.plans[pos] = _plan_join(body, pos, variables, static_flags)
+                        self.triggers.setdefault(predicate, []).append((rule, pos))
                 self.rules.append(rule)
             self.effects.append(self._effect_templates(action_index))
 
@@ -467,16 +483,24 @@ class _Reachability:
         for atom in ctx.may_become_true:
             self.add_atom((atom.predicate, atom.args))
         for rule in self.rules:
-            if not rule.has_fluent_body:
+            if not rule.has_fluent_body and not rule.missing:
                 self.join(rule, -1, {})
         position = 0
         triggers = self.triggers
+        arming = self.arming
         while position < len(self.queue):
             predicate, args = self.queue[position]
             position += 1
             if position % _TIME_CHECK_EVERY == 0:
                 self.check_time()
+            if not args:
+                for rule in arming.get(predicate, ()):
+                    rule.missing -= 1
+                    if not rule.missing:
+                        self.join(rule, -1, {})
             for rule, body_pos in triggers.get(predicate, ()):
+                if rule.missing:
+                    continue
                 binding = _unify(rule.body[body_pos][1], args)
                 if binding is not None:
                     self.join(rule, body_pos, binding)

@@ -55,13 +55,24 @@ class _Timeout(Exception):
     pass
 
 
+def heuristic_for(task: GroundTask) -> RelaxedPlanHeuristic:
+    """The task's heuristic, built once and kept in ``task.cache`` (replanning reuses it)."""
+    cached = task.cache.get("relaxed_plan_heuristic")
+    if isinstance(cached, RelaxedPlanHeuristic):
+        return cached
+    made = RelaxedPlanHeuristic(task)
+    task.cache["relaxed_plan_heuristic"] = made
+    return made
+
+
 class _Searcher:
     def __init__(
         self, task: GroundTask, deadline: float | None, heuristic: RelaxedPlanHeuristic | None
     ) -> None:
         self.task = task
         self.deadline = deadline
-        self.heuristic = heuristic or RelaxedPlanHeuristic(task)
+        self.heuristic = heuristic or heuristic_for(task)
+        self.evaluations_before = self.heuristic.evaluations
         self.expanded = 0
         self.generated = 0
         self.ticks = 0
@@ -307,7 +318,7 @@ def search(
             outcome,
             plan,
             expanded=searcher.expanded,
-            evaluated=searcher.heuristic.evaluations,
+            evaluated=searcher.heuristic.evaluations - searcher.evaluations_before,
             generated=searcher.generated,
             phase=phase,
         )

@@ -464,6 +464,9 @@ class GroundTask:
     fact_ids: Mapping[Atom, int] = field(default_factory=dict, compare=False, repr=False)
     variable_ids: Mapping[FluentRef, int] = field(default_factory=dict, compare=False, repr=False)
     successors: SuccessorGenerator | None = field(default=None, compare=False, repr=False)
+    cache: dict[str, object] = field(default_factory=dict, compare=False, repr=False)
+    """Per-task structures built on demand (the heuristic's tables); shared by
+    :meth:`with_initial_state` copies, since they do not depend on the initial state."""
 
     def with_initial_state(self, state: State) -> GroundTask:
         """The same task solved from ``state`` (replanning without regrounding)."""
