@@ -119,6 +119,10 @@ CONFIRM_TEXT: Mapping[str, str] = {
     "en": "You answered: {answer}. Is that right?",
     "es": "Ha respondido: {answer}. ¿Es correcto?",
 }
+YES_NO: Mapping[str, tuple[Option, Option]] = {
+    "en": (Option("yes", "Yes"), Option("no", "No")),
+    "es": (Option("yes", "Sí"), Option("no", "No")),
+}
 CHANGE_TEXT: Mapping[str, str] = {
     "en": "All right. Please give me your new answer.",
     "es": "De acuerdo. Dígame su nueva respuesta, por favor.",
@@ -188,10 +192,7 @@ class ScriptConverter:
         self._components = frozenset(
             [*script.component_at.values(), *(a.component for a in script.acts.values())]
         )
-        self._event_atoms: dict[str, Atom] = {
-            kind: Atom("detected_event", (event,))
-            for kind, event in script.event_of_percept.items()
-        }
+        self._wrong_arms: dict[str, str] = {}  # component → arms of its last wrong pose
 
     # ------------------------------------------------------------- downwards
 
@@ -238,7 +239,12 @@ class ScriptConverter:
                 return ()
             out = []
             if hint.hint_behavior:
-                out.extend(self._behavior(hint.hint_behavior, next_id, speak=False, act=args[1]))
+                extra = {"arms": self._wrong_arms[args[0]]} if args[0] in self._wrong_arms else {}
+                out.extend(
+                    self._behavior(
+                        hint.hint_behavior, next_id, speak=False, act=args[1], extra=extra
+                    )
+                )
             out.append(
                 Say(
                     text=hint.text(lang, 0),
@@ -267,7 +273,7 @@ class ScriptConverter:
                     act_id=f"{args[0]}:confirm",
                     expect=Expect.CONFIRMATION,
                     answer_type="yes_no",
-                    options=(Option("yes", "Yes"), Option("no", "No")),
+                    options=YES_NO.get(lang, YES_NO["en"]),
                     lang=lang,
                     id=next_id(),
                 ),
@@ -327,7 +333,13 @@ class ScriptConverter:
         return tuple(out)
 
     def _behavior(
-        self, name: str, next_id: Callable[[], int], *, speak: bool = True, act: str = ""
+        self,
+        name: str,
+        next_id: Callable[[], int],
+        *,
+        speak: bool = True,
+        act: str = "",
+        extra: Mapping[str, str] | None = None,
     ) -> tuple[Command, ...]:
         if name in self.script.silent_behaviors:
             return ()
@@ -336,6 +348,7 @@ class ScriptConverter:
         args = dict(behavior.args) if behavior is not None else {}
         if act:
             args.setdefault("act", act)
+        args.update(extra or {})
         out: list[Command] = []
         text = behavior.text(self.lang) if behavior is not None and speak else ""
         if text:
@@ -421,6 +434,8 @@ class ScriptConverter:
                 answers.append(record)
                 self.answers.append(record)
                 self._last_act[act.component] = act.act
+                if isinstance(percept, PoseObserved) and not percept.correct:
+                    self._wrong_arms[act.component] = ",".join(percept.wrong_arms)
                 if step.name == "receive-changed-response":
                     apply(PerceptKind.CHANGED_ANSWER)
                 else:
