@@ -375,6 +375,8 @@ class PlanSimulator:
         touched: set[FluentRef] = set()
         for numeric, fluent, value in updates:
             if numeric.op == "assign":
+                if not math.isfinite(value):
+                    raise _Failure(f"{format_fluent(fluent)} overflows", format_fluent(fluent))
                 if fluent in touched and assigned.get(fluent) != value:
                     raise _Failure(
                         f"conflicting numeric effects on {format_fluent(fluent)}",
