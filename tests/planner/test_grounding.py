@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import pytest
-from catalogue import load_catalogue
 from conftest import ipc_instances, load_pair
 from random_tasks import random_task
 
+from catalogue import load_catalogue
 from hriplan.errors import UnsupportedFeatureError
 from hriplan.pddl.model import Atom, FluentRef
 from hriplan.pddl.parser import parse_domain, parse_problem
@@ -110,7 +110,11 @@ def test_may_become_true_keeps_the_actions_that_need_external_facts() -> None:
     domain, problem = mini_hri()
     external = [Atom("answer_received", (q,)) for q in "abc"]
     task = ground(domain, problem, may_become_true=external)
-    assert sorted(a.args for a in task.actions if a.name == "acknowledge") == [("a",), ("b",), ("c",)]
+    assert sorted(a.args for a in task.actions if a.name == "acknowledge") == [
+        ("a",),
+        ("b",),
+        ("c",),
+    ]
     assert not task.init.facts & sum(1 << task.fact_ids[a] for a in external)
     assert_same_as_naive(domain, problem, may_become_true=external)
 

@@ -11,12 +11,17 @@ from collections import deque
 from pathlib import Path
 
 import pytest
-from catalogue import load_catalogue
 from conftest import REPO_ROOT, load_pair
 from random_tasks import random_task
 
+from catalogue import load_catalogue
 from hriplan.pddl.parser import parse_domain, parse_problem
-from hriplan.pddl.typing_index import TypeHierarchy, objects_by_type, objects_of_types, problem_objects
+from hriplan.pddl.typing_index import (
+    TypeHierarchy,
+    objects_by_type,
+    objects_of_types,
+    problem_objects,
+)
 from hriplan.planner.api import Planner, PlanStatus, PlanStep
 from hriplan.planner.builtin import BuiltinPlanner, solve_task
 from hriplan.planner.grounding import ground

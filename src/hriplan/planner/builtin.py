@@ -46,14 +46,26 @@ class BuiltinPlanner:
         try:
             task = ground(domain, problem, may_become_true=self.may_become_true, deadline=deadline)
         except TimeoutError:
-            return self._result(PlanStatus.TIMEOUT, {"ground": time.monotonic() - started}, {}, "grounding timed out")
+            return self._result(
+                PlanStatus.TIMEOUT,
+                {"ground": time.monotonic() - started},
+                {},
+                "grounding timed out",
+            )
         except UnsupportedFeatureError as error:
-            return self._result(PlanStatus.UNSUPPORTED, {"ground": time.monotonic() - started}, {}, str(error))
+            return self._result(
+                PlanStatus.UNSUPPORTED, {"ground": time.monotonic() - started}, {}, str(error)
+            )
         except HriplanError as error:
-            return self._result(PlanStatus.ERROR, {"ground": time.monotonic() - started}, {}, str(error))
+            return self._result(
+                PlanStatus.ERROR, {"ground": time.monotonic() - started}, {}, str(error)
+            )
         except Exception as error:  # a bug must not take the caller down
             return self._result(
-                PlanStatus.ERROR, {"ground": time.monotonic() - started}, {}, f"internal error: {error!r}"
+                PlanStatus.ERROR,
+                {"ground": time.monotonic() - started},
+                {},
+                f"internal error: {error!r}",
             )
         ground_time = time.monotonic() - started
         return solve_task(task, deadline=deadline, ground_time=ground_time)
@@ -93,7 +105,11 @@ def solve_task(
     except Exception as error:  # a bug must not take the caller down
         times = {"ground": ground_time, "search": time.monotonic() - started}
         return PlanResult(
-            PlanStatus.ERROR, None, PlanStats(times, counts), "builtin", f"internal error: {error!r}"
+            PlanStatus.ERROR,
+            None,
+            PlanStats(times, counts),
+            "builtin",
+            f"internal error: {error!r}",
         )
     times = {"ground": ground_time, "search": time.monotonic() - started}
     counts.update(expanded=outcome.expanded, evaluated=outcome.evaluated)

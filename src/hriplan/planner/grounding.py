@@ -105,7 +105,9 @@ class LiftedContext:
         hierarchy = TypeHierarchy(domain.types)
         self.by_type = objects_by_type(hierarchy, problem_objects(domain, problem))
         # sorted: callers often pass a set, whose order changes with PYTHONHASHSEED
-        self.may_become_true = tuple(sorted(set(may_become_true), key=lambda a: (a.predicate, a.args)))
+        self.may_become_true = tuple(
+            sorted(set(may_become_true), key=lambda a: (a.predicate, a.args))
+        )
         self.flat_effects = [flatten_effect(a.effect) for a in domain.actions]
         fluent_preds: dict[str, None] = {}
         fluent_functions: dict[str, None] = {}
@@ -158,7 +160,9 @@ class LiftedContext:
     def predicate_is_static(self, name: str) -> bool:
         return name not in self.fluent_predicates
 
-    def compile_literal(self, literal: AtomLiteral | EqualityLiteral | NumericLiteral) -> CompiledLiteral:
+    def compile_literal(
+        self, literal: AtomLiteral | EqualityLiteral | NumericLiteral
+    ) -> CompiledLiteral:
         if isinstance(literal, AtomLiteral):
             atom = literal.atom
             if atom.predicate in self.fluent_predicates:
@@ -323,7 +327,9 @@ def _plan_join(
                 newly.add(term)
         bound |= newly
         steps.append(
-            _JoinStep(predicate, tuple(key_positions), tuple(key_terms), tuple(binds), tuple(checks))
+            _JoinStep(
+                predicate, tuple(key_positions), tuple(key_terms), tuple(binds), tuple(checks)
+            )
         )
     free = tuple(v for v in variables if v.name not in bound)
     return steps, free
@@ -338,7 +344,9 @@ class _Reachability:
         self.atoms_of: dict[str, list[tuple[str, ...]]] = {}
         self.reached: set[AtomKey] = set()
         self.queue: list[AtomKey] = []
-        self.indexes: dict[str, dict[tuple[int, ...], dict[tuple[str, ...], list[tuple[str, ...]]]]] = {}
+        self.indexes: dict[
+            str, dict[tuple[int, ...], dict[tuple[str, ...], list[tuple[str, ...]]]]
+        ] = {}
         self.rules: list[Rule] = []
         self.triggers: dict[str, list[tuple[Rule, int]]] = {}
         self.arming: dict[str, list[Rule]] = {}
@@ -358,7 +366,9 @@ class _Reachability:
             for positions, table in per_pred.items():
                 table.setdefault(tuple([args[p] for p in positions]), []).append(args)
 
-    def lookup(self, predicate: str, positions: tuple[int, ...], key: tuple[str, ...]) -> list[tuple[str, ...]]:
+    def lookup(
+        self, predicate: str, positions: tuple[int, ...], key: tuple[str, ...]
+    ) -> list[tuple[str, ...]]:
         if not positions:
             return self.atoms_of.get(predicate, [])
         per_pred = self.indexes.setdefault(predicate, {})
@@ -378,7 +388,9 @@ class _Reachability:
                 variables = action.parameters + conj.variables
                 literals = ctx.compile_conjunct(conj)
                 nullary = tuple(
-                    dict.fromkeys(name for kind, name, args, _ in literals if kind == _FLUENT_POS and not args)
+                    dict.fromkeys(
+                        name for kind, name, args, _ in literals if kind == _FLUENT_POS and not args
+                    )
                 )
                 # nullary fluent atoms (flags such as can_continue) arm the rule instead of
                 # triggering a join each: the join runs once when the last one is reached
@@ -390,7 +402,9 @@ class _Reachability:
                 body = tuple(dict.fromkeys((name, args) for _, name, args in joined))
                 static_flags = [ctx.predicate_is_static(name) for name, _ in body]
                 type_checks = tuple(
-                    (v.name, frozenset(ctx.objects_of(v.types))) for v in variables if v.types != ("object",)
+                    (v.name, frozenset(ctx.objects_of(v.types)))
+                    for v in variables
+                    if v.types != ("object",)
                 )
                 has_fluent = not all(static_flags)
                 rule = Rule(
@@ -434,7 +448,7 @@ class _Reachability:
             type_checks: tuple[tuple[str, frozenset[str]], ...] = ()
             if flat.variables and condition is not None:
                 outer = [v.name for v in ctx.domain.actions[action_index].parameters]
-                plans = []
+                plans: list[tuple[list[_JoinStep], tuple[TypedName, ...]]] = []
                 forall_names = {v.name for v in flat.variables}
                 for literals in condition:
                     body = [
@@ -457,17 +471,31 @@ class _Reachability:
             if isinstance(eff, AtomEffect):
                 templates.append(
                     _EffectTemplate(
-                        flat.variables, domains, condition, static_condition,
-                        "add" if eff.positive else "del", eff.atom.predicate, eff.atom.args,
-                        forall_plans=forall_plans, type_checks=type_checks,
+                        flat.variables,
+                        domains,
+                        condition,
+                        static_condition,
+                        "add" if eff.positive else "del",
+                        eff.atom.predicate,
+                        eff.atom.args,
+                        forall_plans=forall_plans,
+                        type_checks=type_checks,
                     )
                 )
             else:
                 templates.append(
                     _EffectTemplate(
-                        flat.variables, domains, condition, static_condition, "num",
-                        eff.fluent.function, eff.fluent.args, eff.op, eff.value,
-                        forall_plans=forall_plans, type_checks=type_checks,
+                        flat.variables,
+                        domains,
+                        condition,
+                        static_condition,
+                        "num",
+                        eff.fluent.function,
+                        eff.fluent.args,
+                        eff.op,
+                        eff.value,
+                        forall_plans=forall_plans,
+                        type_checks=type_checks,
                     )
                 )
         return templates
@@ -560,8 +588,8 @@ class _Reachability:
         for current in partial:
             for combo in itertools.product(*domains):
                 extended = dict(current)
-                for var, obj in zip(free, combo, strict=True):
-                    extended[var.name] = obj
+                for free_var, obj in zip(free, combo, strict=True):
+                    extended[free_var.name] = obj
                 result.append(extended)
         return result
 
@@ -613,7 +641,9 @@ def _unify(pattern: tuple[str, ...], args: tuple[str, ...]) -> Mapping_ | None:
     return binding
 
 
-def _forall_bindings(reach: _Reachability, template: _EffectTemplate, binding: Mapping_) -> Iterable[Mapping_]:
+def _forall_bindings(
+    reach: _Reachability, template: _EffectTemplate, binding: Mapping_
+) -> Iterable[Mapping_]:
     """The bindings of a ``forall`` effect's variables worth looking at (in a stable order).
 
     When each disjunct of its condition has static atoms over those variables,
@@ -698,7 +728,9 @@ class _Instantiator:
         self._variables_of: dict[int, tuple[str, ...]] = {}
         self._cache: dict[tuple[int, tuple[str, ...]], object] = {}
 
-    def _key(self, construct: Expression | Comparison, mapping: Mapping_) -> tuple[int, tuple[str, ...]]:
+    def _key(
+        self, construct: Expression | Comparison, mapping: Mapping_
+    ) -> tuple[int, tuple[str, ...]]:
         ident = id(construct)
         names = self._variables_of.get(ident)
         if names is None:
@@ -753,7 +785,9 @@ class _Instantiator:
         if isinstance(expr, Negate):
             return simplify(Binary("-", Const(0.0), self.expression(expr.operand, mapping)))
         return simplify(
-            Binary(expr.op, self.expression(expr.left, mapping), self.expression(expr.right, mapping))
+            Binary(
+                expr.op, self.expression(expr.left, mapping), self.expression(expr.right, mapping)
+            )
         )
 
     def comparison(self, cmp: Comparison, mapping: Mapping_) -> tuple[NumExpr, str] | bool:
@@ -836,7 +870,9 @@ class _Instantiator:
                     if template.condition is None:
                         target: _Effect | None = unconditional
                     else:
-                        target = self._effect_target(template.condition, inner, unconditional, conditional)
+                        target = self._effect_target(
+                            template.condition, inner, unconditional, conditional
+                        )
                         if target is None:
                             continue
                     assert target is not None
@@ -911,7 +947,9 @@ def _remap_expr(expr: NumExpr, remap: dict[int, int]) -> NumExpr:
     return Binary(expr.op, _remap_expr(expr.left, remap), _remap_expr(expr.right, remap))
 
 
-def _finish(ctx: LiftedContext, inst: _Instantiator, actions: list[_Action], goal: list[_Conj]) -> GroundTask:
+def _finish(
+    ctx: LiftedContext, inst: _Instantiator, actions: list[_Action], goal: list[_Conj]
+) -> GroundTask:
     relevant_facts: set[int] = set()
     relevant_vars: set[int] = set()
 
@@ -985,7 +1023,12 @@ def _finish(ctx: LiftedContext, inst: _Instantiator, actions: list[_Action], goa
         if main is None and not conditional:
             continue
         ground_action = make_action(
-            action.name, action.args, conjunction(action.pre), main or empty, conditional, action.cost
+            action.name,
+            action.args,
+            conjunction(action.pre),
+            main or empty,
+            conditional,
+            action.cost,
         )
         same = by_step.setdefault((action.name, action.args), [])
         if same and ground_action in same:

@@ -232,8 +232,8 @@ class RelaxedPlanHeuristic:
                 continue
             touched: dict[int, None] = {}
             for var in sorted({a.var for a in effect.numeric}):
-                for family in by_var.get(var, ()):
-                    touched[family] = None
+                for family_index in by_var.get(var, ()):
+                    touched[family_index] = None
             increments: list[tuple[int, float]] = []
             assignments: list[tuple[int, float]] = []
             dynamic: list[int] = []
@@ -380,7 +380,9 @@ class RelaxedPlanHeuristic:
                         if done[q] or level[q] <= nxt:
                             continue
                         gap = -(before + family.constants[position])
-                        reps = _repetitions(gap, delta, family.stricts[position]) if delta > 0 else 1
+                        reps = (
+                            _repetitions(gap, delta, family.stricts[position]) if delta > 0 else 1
+                        )
                         if level[q] > at + reps:
                             level[q] = at + reps
                             supporter[q] = ra_index
@@ -485,7 +487,10 @@ class RelaxedPlanHeuristic:
                 continue
             for index, value_after in ra.assignments:
                 position = subgoal_positions.get(index)
-                if position is not None and _satisfied_prefix(self.families[index], value_after) > position:
+                if (
+                    position is not None
+                    and _satisfied_prefix(self.families[index], value_after) > position
+                ):
                     helpful.add(ra.parent)
                     break
         plan = tuple(

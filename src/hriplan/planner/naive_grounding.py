@@ -35,7 +35,6 @@ from hriplan.pddl.model import (
     Domain,
     Effect,
     Equals,
-    Exists,
     Expression,
     FluentRef,
     Forall,
@@ -71,17 +70,25 @@ class NaiveGrounding:
 class _Oracle:
     def __init__(self, domain: Domain, problem: Problem, may_become_true: Iterable[Atom]) -> None:
         self.domain = domain
-        self.by_type = objects_by_type(TypeHierarchy(domain.types), problem_objects(domain, problem))
+        self.by_type = objects_by_type(
+            TypeHierarchy(domain.types), problem_objects(domain, problem)
+        )
         extra = list(may_become_true)
         self.fluent_predicates: set[str] = {a.predicate for a in extra}
         self.fluent_functions: set[str] = set()
         for action in domain.actions:
             self._collect_changes(action.effect)
-        self.static_atoms = {a for a in problem.init_atoms if a.predicate not in self.fluent_predicates}
-        self.static_values = {
-            i.fluent: i.value for i in problem.init_numeric if i.fluent.function not in self.fluent_functions
+        self.static_atoms = {
+            a for a in problem.init_atoms if a.predicate not in self.fluent_predicates
         }
-        self.reached: set[Atom] = {a for a in problem.init_atoms if a.predicate in self.fluent_predicates}
+        self.static_values = {
+            i.fluent: i.value
+            for i in problem.init_numeric
+            if i.fluent.function not in self.fluent_functions
+        }
+        self.reached: set[Atom] = {
+            a for a in problem.init_atoms if a.predicate in self.fluent_predicates
+        }
         self.reached.update(extra)
 
     def _collect_changes(self, effect: Effect) -> None:
@@ -124,7 +131,9 @@ class _Oracle:
         if isinstance(cond, Not):
             return self.holds(cond.operand, not positive, b, fluents_free=fluents_free)
         if isinstance(cond, Imply):
-            return self.holds(Or((Not(cond.antecedent), cond.consequent)), positive, b, fluents_free=fluents_free)
+            return self.holds(
+                Or((Not(cond.antecedent), cond.consequent)), positive, b, fluents_free=fluents_free
+            )
         if isinstance(cond, And | Or):
             parts = (self.holds(p, positive, b, fluents_free=fluents_free) for p in cond.parts)
             return all(parts) if isinstance(cond, And) == positive else any(parts)

@@ -153,8 +153,10 @@ def substitute_condition(cond: Condition, mapping: Mapping[str, str]) -> Conditi
     if isinstance(cond, Exists | Forall):
         inner = _without(mapping, cond.variables)
         body = substitute_condition(cond.body, inner)
-        return Exists(cond.variables, body) if isinstance(cond, Exists) else Forall(
-            cond.variables, body
+        return (
+            Exists(cond.variables, body)
+            if isinstance(cond, Exists)
+            else Forall(cond.variables, body)
         )
     return Comparison(
         cond.op,
@@ -294,7 +296,9 @@ def flatten_effect(effect: Effect) -> list[FlatEffect]:
     """Every atomic effect with its accumulated ``forall`` variables and ``when`` condition."""
     result: list[FlatEffect] = []
 
-    def visit(eff: Effect, variables: tuple[TypedName, ...], conditions: tuple[Condition, ...]) -> None:
+    def visit(
+        eff: Effect, variables: tuple[TypedName, ...], conditions: tuple[Condition, ...]
+    ) -> None:
         if isinstance(eff, AndEffect):
             for part in eff.parts:
                 visit(part, variables, conditions)

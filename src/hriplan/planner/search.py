@@ -80,9 +80,12 @@ class _Searcher:
 
     def tick(self) -> None:
         self.ticks += 1
-        if self.deadline is not None and self.ticks % _TIME_CHECK_EVERY == 0:
-            if time.monotonic() > self.deadline:
-                raise _Timeout
+        if (
+            self.deadline is not None
+            and self.ticks % _TIME_CHECK_EVERY == 0
+            and time.monotonic() > self.deadline
+        ):
+            raise _Timeout
 
     def evaluate(self, state: State) -> Evaluation:
         cached = self.cache.get(state)

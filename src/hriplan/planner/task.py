@@ -176,6 +176,10 @@ def _condition_test(expr: NumExpr, op: ConditionOperator) -> Callable[[Sequence[
     return lambda v: evaluate(v) > 0
 
 
+def _never(values: Sequence[float]) -> bool:
+    return False
+
+
 @dataclass(frozen=True, slots=True)
 class NumericCondition:
     """``expr op 0``."""
@@ -183,7 +187,7 @@ class NumericCondition:
     expr: NumExpr
     op: ConditionOperator
     test: Callable[[Sequence[float]], bool] = field(
-        default=_condition_test, compare=False, repr=False  # replaced in __post_init__
+        default=_never, compare=False, repr=False  # set in __post_init__
     )
 
     def __post_init__(self) -> None:
