@@ -541,3 +541,18 @@ def test_number_out_of_range() -> None:
     assert (error.line, error.column, error.message) == (4, 23, "number '1e400' is out of range")
     error = _domain_error(_replace(DOMAIN, "(> (fuel ?t) 0)", "(> (fuel ?t) -1e999)"))
     assert error.message == "number '-1e999' is out of range"
+
+
+def test_extra_closing_parenthesis_inside_an_action_is_found_where_it_breaks_things() -> None:
+    error = _domain_error(_replace(DOMAIN, "(at ?t ?a) (road ?a ?b)", "(at ?t ?a)) (road ?a ?b)"))
+    assert (error.line, error.column) == (10, 5)
+    assert error.message == "':effect' outside an action"
+    assert error.hint is not None
+    assert error.hint == "the (:action …) before it was closed too early (one ')' too many)"
+
+
+def test_extra_closing_parenthesis_in_init_names_the_orphaned_fact() -> None:
+    error = _problem_error(_replace(PROBLEM, "(:init (at t1 a)", "(:init at t1 a)"))
+    assert (error.line, error.column) == (3, 19)
+    assert error.message == "expected a section such as (:init …), found '(road'"
+    assert error.hint is not None and "closed too early" in error.hint

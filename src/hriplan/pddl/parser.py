@@ -280,11 +280,14 @@ def _read(src: _Source) -> list[_Node]:
                 )
         elif token == ")":
             if not stack:
-                raise src.error(
+                error = src.error(
                     PddlSyntaxError,
                     "unexpected ')': no '(' is open here",
                     index,
                     hint="delete this ')' or add the '(' it was meant to close",
+                )
+                raise _Unbalanced(
+                    error, top, "has no '(': perhaps a ')' too many closed a list here"
                 )
             stack.pop()
             items = stack[-1].items if stack else top
@@ -302,19 +305,20 @@ def _read(src: _Source) -> list[_Node]:
             innermost.pos,
             hint=f"add the missing ')' for the list opened at line {line}, column {column}",
         )
-        raise _Unclosed(error, top)
+        raise _Unbalanced(error, top, "is never closed: perhaps its ')' is missing here")
     return top
 
 
-class _Unclosed(Exception):
-    """The text ends inside a list. ``forms`` is the tree as if the lists were closed,
-    which lets the builder look for a more precise error (a list nested where it
-    cannot be is usually where the ')' went missing)."""
+class _Unbalanced(Exception):
+    """A ')' is missing or one too many. ``forms`` is the tree read so far (open lists
+    closed), which lets the builder look for a more precise error: a list nested where
+    it cannot be, or a section that ended early, is usually where the mistake is."""
 
-    def __init__(self, error: PddlError, forms: list[_Node]) -> None:
+    def __init__(self, error: PddlError, forms: list[_Node], explanation: str) -> None:
         super().__init__(str(error))
         self.error = error
         self.forms = forms
+        self.explanation = explanation
 
 
 def _misplaced_section(src: _Source, stack: list[_List], section: str, pos: int) -> NoReturn:
@@ -889,8 +893,15 @@ def _sections(
     """Split ``(define (kind name) section …)`` into single sections and repeated ones."""
     single: dict[str, _List] = {}
     repeated: list[_List] = []
+    example = ":action" if ":action" in known else ":init"
     for item in root.items[2:]:
-        section = builder.list_node(item, "a section such as (:requirements …)")
+        if isinstance(item, _Sym) and item.text in _ACTION_KEYS:
+            builder.syntax(
+                f"'{item.text}' outside an action",
+                item,
+                "the (:action …) before it was closed too early (one ')' too many)",
+            )
+        section = builder.list_node(item, f"a section such as ({example} …)")
         head = section.head()
         if head is None:
             builder.syntax("expected a section keyword such as :requirements", section)
@@ -900,6 +911,12 @@ def _sections(
                 f"{unsupported[head]} are not supported",
                 section,
                 "hriplan reads PDDL 2.1 level 2 (numeric, non-temporal)",
+            )
+        if head not in known and not head.startswith(":"):
+            builder.syntax(
+                f"expected a section such as ({example} …), found '({head}'",
+                section,
+                "the section before it was probably closed too early (one ')' too many)",
             )
         if head not in known:
             hint = _close_matches(head, known) or "known sections: " + " ".join(known)
@@ -1434,21 +1451,23 @@ def _parse_unpaused(
     src = _Source(text, file)
     try:
         forms = _read(src)
-    except _Unclosed as unclosed:
-        # Build the auto-closed tree: an error found there pinpoints the missing ')'
-        # better than "the file ends"; if there is none, report the unclosed list.
+    except _Unbalanced as unbalanced:
+        # Build the first form as read so far: an error found there pinpoints the
+        # mistake better than "the file ends" or "a stray ')'"; if there is none,
+        # report the unbalanced parenthesis itself.
         try:
-            root, name = _root(src, unclosed.forms, kind)
+            root, name = _root(src, unbalanced.forms[:1], kind)
             build(src, root, name)
         except PddlError as error:
             if error.hint is None or "')'" not in error.hint:
+                where = unbalanced.error
+                paren = "')'" if "unexpected ')'" in where.message else "'('"
                 error.hint = ((error.hint + "; ") if error.hint else "") + (
-                    "the '(' at line "
-                    f"{unclosed.error.line}, column {unclosed.error.column} is never closed: "
-                    "perhaps its ')' is missing here"
+                    f"the {paren} at line {where.line}, column {where.column} "
+                    f"{unbalanced.explanation}"
                 )
             raise error from None
-        raise unclosed.error from None
+        raise unbalanced.error from None
     root, name = _root(src, forms, kind)
     return build(src, root, name)
 
