@@ -26,6 +26,7 @@ import math
 import time
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
+from typing import TypeVar
 
 from hriplan.pddl.model import (
     Atom,
@@ -76,6 +77,7 @@ from hriplan.planner.task import (
 _TIME_CHECK_EVERY = 512
 
 AtomKey = tuple[str, tuple[str, ...]]
+_C = TypeVar("_C", Comparison, Expression)
 Mapping_ = dict[str, str]
 
 # literal kinds of a compiled literal (kind, name, args, comparison)
@@ -141,6 +143,7 @@ class LiftedContext:
                 self.initial_values[key] = init.value
             else:
                 self.static_values[key] = init.value
+        self._canonical: dict[object, object] = {}
         self.static_predicates = frozenset(
             p.name for p in domain.predicates if p.name not in self.fluent_predicates
         ) | frozenset(pred for pred, _ in static_atoms)
@@ -157,6 +160,12 @@ class LiftedContext:
             return self.expression_is_static(expr.left) and self.expression_is_static(expr.right)
         return self.expression_is_static(expr.operand)
 
+    def canonical(self, construct: _C) -> _C:
+        """One shared object per distinct comparison or expression (by value), so that
+        the id-keyed grounding caches hit across actions that repeat a condition."""
+        found = self._canonical.setdefault(construct, construct)
+        return found  # type: ignore[return-value]
+
     def predicate_is_static(self, name: str) -> bool:
         return name not in self.fluent_predicates
 
@@ -172,7 +181,7 @@ class LiftedContext:
             return kind, atom.predicate, atom.args, None
         if isinstance(literal, EqualityLiteral):
             return (_EQ if literal.positive else _NEQ), literal.left, (literal.right,), None
-        return _NUMERIC, "", (), literal.comparison
+        return _NUMERIC, "", (), self.canonical(literal.comparison)
 
     def compile_conjunct(self, conj: Conjunct) -> tuple[CompiledLiteral, ...]:
         return tuple(self.compile_literal(lit) for lit in conj.literals)
@@ -493,7 +502,7 @@ class _Reachability:
                         eff.fluent.function,
                         eff.fluent.args,
                         eff.op,
-                        eff.value,
+                        ctx.canonical(eff.value),
                         forall_plans=forall_plans,
                         type_checks=type_checks,
                     )
@@ -715,6 +724,27 @@ def _expression_variables(construct: Expression | Comparison) -> list[str]:
     return _expression_variables(construct.left) + _expression_variables(construct.right)
 
 
+def _combine(
+    op: str, left: tuple[dict[int, float], float], right: tuple[dict[int, float], float]
+) -> tuple[dict[int, float], float] | None:
+    (lw, lc), (rw, rc) = left, right
+    if op in "+-":
+        sign = 1.0 if op == "+" else -1.0
+        weights = dict(lw)
+        for var, weight in rw.items():
+            weights[var] = weights.get(var, 0.0) + sign * weight
+        return weights, lc + sign * rc
+    if op == "*":
+        if not lw:
+            (lw, lc), (rw, rc) = (rw, rc), (lw, lc)
+        if rw:
+            return None
+        return {v: w * rc for v, w in lw.items()}, lc * rc
+    if rw or rc == 0:
+        return None
+    return {v: w / rc for v, w in lw.items()}, lc / rc
+
+
 class _Instantiator:
     def __init__(self, ctx: LiftedContext, reach: _Reachability) -> None:
         self.ctx = ctx
@@ -772,6 +802,14 @@ class _Instantiator:
         return index
 
     def expression(self, expr: Expression, mapping: Mapping_) -> NumExpr:
+        linear = self._linear(expr, mapping)
+        if linear is not None:
+            weights, constant = linear
+            terms = tuple((v, w) for v, w in weights.items() if w != 0.0)
+            return Linear(terms, constant) if terms else Const(constant)
+        return self._tree(expr, mapping)
+
+    def _tree(self, expr: Expression, mapping: Mapping_) -> NumExpr:
         if isinstance(expr, Number):
             return Const(expr.value)
         if isinstance(expr, FluentRef):
@@ -783,22 +821,53 @@ class _Instantiator:
                 raise _Undefined
             return Const(value)
         if isinstance(expr, Negate):
-            return simplify(Binary("-", Const(0.0), self.expression(expr.operand, mapping)))
+            return simplify(Binary("-", Const(0.0), self._tree(expr.operand, mapping)))
         return simplify(
-            Binary(
-                expr.op, self.expression(expr.left, mapping), self.expression(expr.right, mapping)
-            )
+            Binary(expr.op, self._tree(expr.left, mapping), self._tree(expr.right, mapping))
         )
 
+    def _linear(self, expr: Expression, mapping: Mapping_) -> tuple[dict[int, float], float] | None:
+        """``expr`` as (weights, constant) when linear, without building a tree."""
+        if isinstance(expr, Number):
+            return {}, expr.value
+        if isinstance(expr, FluentRef):
+            key = (expr.function, _ground_args(expr.args, mapping))
+            if expr.function in self.ctx.fluent_functions:
+                return {self.var(key): 1.0}, 0.0
+            value = self.ctx.static_values.get(key)
+            if value is None:
+                raise _Undefined
+            return {}, value
+        if isinstance(expr, Negate):
+            inner = self._linear(expr.operand, mapping)
+            if inner is None:
+                return None
+            return {v: -w for v, w in inner[0].items()}, -inner[1]
+        left = self._linear(expr.left, mapping)
+        if left is None:
+            return None
+        right = self._linear(expr.right, mapping)
+        if right is None:
+            return None
+        return _combine(expr.op, left, right)
+
     def comparison(self, cmp: Comparison, mapping: Mapping_) -> tuple[NumExpr, str] | bool:
-        left = self.expression(cmp.left, mapping)
-        right = self.expression(cmp.right, mapping)
         if cmp.op in ("<", "<="):
-            expr = simplify(Binary("-", right, left))
+            high, low = cmp.right, cmp.left
             op = ">" if cmp.op == "<" else ">="
         else:
-            expr = simplify(Binary("-", left, right))
+            high, low = cmp.left, cmp.right
             op = {">": ">", ">=": ">=", "=": "=="}[cmp.op]
+        difference = self._linear(BinaryOp("-", high, low), mapping)
+        expr: NumExpr
+        if difference is None:
+            expr = simplify(
+                Binary("-", self.expression(high, mapping), self.expression(low, mapping))
+            )
+        else:
+            weights, constant = difference
+            terms = tuple((v, w) for v, w in weights.items() if w != 0.0)
+            expr = Linear(terms, constant) if terms else Const(constant)
         if isinstance(expr, Const):
             value = expr.value
             if math.isnan(value):

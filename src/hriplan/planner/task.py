@@ -187,7 +187,9 @@ class NumericCondition:
     expr: NumExpr
     op: ConditionOperator
     test: Callable[[Sequence[float]], bool] = field(
-        default=_never, compare=False, repr=False  # set in __post_init__
+        default=_never,
+        compare=False,
+        repr=False,  # set in __post_init__
     )
 
     def __post_init__(self) -> None:
