@@ -48,6 +48,7 @@ TEMPLATE_DIR = Path(__file__).resolve().parent / "templates"
 TIMELINE_LENGTH = 300
 PLAN_AHEAD_SHOWN = 40
 STOP_GRACE_S = 5.0
+PUBLISH_INTERVAL_S = 0.1
 
 INJECTABLE: Mapping[str, type[Percept]] = {
     "person_lost": PersonLost,
@@ -97,6 +98,7 @@ class LiveSession:
         self._watchers: set[WebSocket] = set()
         self._publish_pending = False
         self._broadcasting: asyncio.Future[None] | None = None
+        self._result_html: str | None = None  # rendered again only when answers change
         self._tablet_socket: WebSocket | None = None
         config = manager.config
         self.backend = TabletBackend(
@@ -239,15 +241,20 @@ class LiveSession:
             "plan_ahead": self.plan_ahead[:PLAN_AHEAD_SHOWN],
             "timeline": list(self.timeline),
             "alerts": self.alerts,
-            "result_html": self.manager.result_html(self.session_id),
+            "result_html": self._result(),
         }
 
+    def _result(self) -> str:
+        if self._result_html is None:
+            self._result_html = self.manager.result_html(self.session_id)
+        return self._result_html
+
     def publish(self) -> None:
-        """Push the state to every watching console (coalesced per loop turn)."""
+        """Push the state to every watching console (at most every ``PUBLISH_INTERVAL_S``)."""
         if self._publish_pending:
             return
         self._publish_pending = True
-        asyncio.get_running_loop().call_soon(self._start_broadcast)
+        asyncio.get_running_loop().call_later(PUBLISH_INTERVAL_S, self._start_broadcast)
 
     def _start_broadcast(self) -> None:
         self._broadcasting = asyncio.ensure_future(self._broadcast())
@@ -278,6 +285,7 @@ class LiveSession:
 
     def _on_answer(self, answer: TabletAnswer) -> None:
         # Committed before the executor sees the percept: a crash now loses nothing.
+        self._result_html = None
         self.store.add_answer(
             self.session_id,
             component=answer.component,
@@ -379,6 +387,7 @@ class LiveSession:
         self.status = status
         self.end_reason = reason
         self.store.set_status(self.session_id, status, end_reason=reason)
+        self._result_html = None
         self._log("status", f"session {status}" + (f": {reason}" if reason else ""))
         await self.backend.notify({"type": "ended", "status": status})
         await self.backend.close()
