@@ -277,19 +277,25 @@ class Rule:
     plans: dict[int, tuple[list[_JoinStep], tuple[TypedName, ...]]] = field(default_factory=dict)
 
 
-@dataclass(slots=True)
-class _EffectTemplate:
-    """One flat effect of a lifted action, compiled."""
-
-    variables: tuple[TypedName, ...]
-    domains: tuple[tuple[str, ...], ...]
-    condition: tuple[tuple[CompiledLiteral, ...], ...] | None  # None: unconditional
-    static_condition: tuple[tuple[CompiledLiteral, ...], ...]
+@dataclass(frozen=True, slots=True)
+class _EffectPart:
     kind: str  # "add", "del", "num"
     name: str
     args: tuple[str, ...]
     op: str = ""
     value: Expression | None = None
+
+
+@dataclass(slots=True)
+class _EffectTemplate:
+    """The flat effects of a lifted action sharing ``forall`` variables and condition."""
+
+    variables: tuple[TypedName, ...]
+    domains: tuple[tuple[str, ...], ...]
+    condition: tuple[tuple[CompiledLiteral, ...], ...] | None  # None: unconditional
+    static_condition: tuple[tuple[CompiledLiteral, ...], ...]
+    parts: list[_EffectPart]
+    adds: bool
     forall_plans: tuple[tuple[list[_JoinStep], tuple[TypedName, ...]], ...] | None = None
     """Per condition disjunct, a join over its static atoms binding the ``forall`` variables
     (None: enumerate the variables' objects)."""
@@ -440,8 +446,23 @@ class _Reachability:
 
     def _effect_templates(self, action_index: int) -> list[_EffectTemplate]:
         ctx = self.ctx
-        templates = []
+        grouped: dict[tuple[object, ...], _EffectTemplate] = {}
         for flat in ctx.flat_effects[action_index]:
+            eff = flat.effect
+            if isinstance(eff, AtomEffect):
+                part = _EffectPart(
+                    "add" if eff.positive else "del", eff.atom.predicate, eff.atom.args
+                )
+            else:
+                part = _EffectPart(
+                    "num", eff.fluent.function, eff.fluent.args, eff.op, ctx.canonical(eff.value)
+                )
+            group_key = (flat.variables, flat.condition)
+            existing = grouped.get(group_key)
+            if existing is not None:
+                existing.parts.append(part)
+                existing.adds = existing.adds or part.kind == "add"
+                continue
             dnf = to_dnf(flat.condition, ctx.objects_of)
             if len(dnf) == 1 and not dnf[0].literals:
                 condition = None
@@ -476,37 +497,17 @@ class _Reachability:
                         for v in flat.variables
                         if v.types != ("object",)
                     )
-            eff = flat.effect
-            if isinstance(eff, AtomEffect):
-                templates.append(
-                    _EffectTemplate(
-                        flat.variables,
-                        domains,
-                        condition,
-                        static_condition,
-                        "add" if eff.positive else "del",
-                        eff.atom.predicate,
-                        eff.atom.args,
-                        forall_plans=forall_plans,
-                        type_checks=type_checks,
-                    )
-                )
-            else:
-                templates.append(
-                    _EffectTemplate(
-                        flat.variables,
-                        domains,
-                        condition,
-                        static_condition,
-                        "num",
-                        eff.fluent.function,
-                        eff.fluent.args,
-                        eff.op,
-                        ctx.canonical(eff.value),
-                        forall_plans=forall_plans,
-                        type_checks=type_checks,
-                    )
-                )
+            grouped[group_key] = _EffectTemplate(
+                flat.variables,
+                domains,
+                condition,
+                static_condition,
+                [part],
+                part.kind == "add",
+                forall_plans=forall_plans,
+                type_checks=type_checks,
+            )
+        templates = list(grouped.values())
         return templates
 
     def run(self) -> None:
@@ -626,14 +627,16 @@ class _Reachability:
                 return
         self.instances[key] = None
         for template in self.effects[rule.action_index]:
-            if template.kind != "add":
+            if not template.adds:
                 continue
             for mapping in _forall_bindings(self, template, binding):
                 if any(
                     all(ctx.static_holds(lit, mapping) for lit in conj)
                     for conj in template.static_condition
                 ):
-                    self.add_atom((template.name, _ground_args(template.args, mapping)))
+                    for part in template.parts:
+                        if part.kind == "add":
+                            self.add_atom((part.name, _ground_args(part.args, mapping)))
 
 
 def _unify(pattern: tuple[str, ...], args: tuple[str, ...]) -> Mapping_ | None:
@@ -945,22 +948,23 @@ class _Instantiator:
                         if target is None:
                             continue
                     assert target is not None
-                    if template.kind == "num":
-                        assert template.value is not None
-                        value = self.cached_expression(template.value, inner)
-                        var = self.var((template.name, _ground_args(template.args, inner)))
-                        target.numeric.append((var, template.op, value))
-                        if (
-                            target is unconditional
-                            and template.name == "total-cost"
-                            and template.op == "increase"
-                            and isinstance(value, Const)
-                        ):
-                            cost = value.value
-                    else:
-                        index = fact_ids.get((template.name, _ground_args(template.args, inner)))
-                        if index is not None:
-                            (target.add if template.kind == "add" else target.delete).append(index)
+                    for part in template.parts:
+                        if part.kind == "num":
+                            assert part.value is not None
+                            value = self.cached_expression(part.value, inner)
+                            var = self.var((part.name, _ground_args(part.args, inner)))
+                            target.numeric.append((var, part.op, value))
+                            if (
+                                target is unconditional
+                                and part.name == "total-cost"
+                                and part.op == "increase"
+                                and isinstance(value, Const)
+                            ):
+                                cost = value.value
+                        else:
+                            index = fact_ids.get((part.name, _ground_args(part.args, inner)))
+                            if index is not None:
+                                (target.add if part.kind == "add" else target.delete).append(index)
         except _Undefined:
             return None
         action = self.ctx.domain.actions[rule.action_index]
