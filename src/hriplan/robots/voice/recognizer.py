@@ -1,0 +1,162 @@
+"""Offline speech recognition of answers with pocketsphinx and a per-act grammar.
+
+``Recognizer.recognize(pcm, grammar)`` returns a ``Recognition``: ``answer``
+with the value the grammar maps the words to, ``no_answer`` when the audio
+holds no speech, or ``not_plausible`` when there was speech but it is not one
+of the grammar's phrases. Out-of-grammar speech never becomes an answer: the
+grammar's decoder may force it onto a phrase's first words, and
+``AnswerGrammar.match`` only accepts whole phrases (or a long phrase missing
+its last word or so, never a number's prefix).
+
+pocketsphinx ships an US English model only. For another language
+``Recognizer`` raises ``SpeechModelMissing`` (a ``RobotError``) naming the
+fallback: answers by touch or typing.
+"""
+
+from __future__ import annotations
+
+import array
+import hashlib
+import math
+import os
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Literal
+
+from hriplan.errors import RobotError
+from hriplan.robots.voice.grammar import AnswerGrammar
+from hriplan.robots.voice.tts import SAMPLE_RATE
+
+Status = Literal["answer", "no_answer", "not_plausible"]
+
+#: RMS (16-bit samples) below which a 10 ms frame counts as silence.
+SILENCE_RMS = 300.0
+
+#: Minimum speech (s) for an utterance to count as spoken at all.
+MIN_SPEECH_S = 0.15
+
+
+class SpeechModelMissing(RobotError):
+    """No recognition model for the session's language."""
+
+
+@dataclass(frozen=True, slots=True)
+class Recognition:
+    """What the recogniser made of one utterance."""
+
+    status: Status
+    value: str | None = None
+    text: str = ""
+    speech_s: float = 0.0
+    seconds: float = 0.0
+    score_per_s: float = 0.0
+
+    @property
+    def is_answer(self) -> bool:
+        return self.status == "answer"
+
+
+def speech_seconds(pcm: bytes, *, frame_s: float = 0.01, threshold: float = SILENCE_RMS) -> float:
+    """Seconds of 10 ms frames louder than ``threshold`` (a simple energy detector)."""
+    samples = array.array("h")
+    samples.frombytes(pcm[: len(pcm) - len(pcm) % 2])
+    if os.sys.byteorder != "little":  # type: ignore[attr-defined]
+        samples.byteswap()
+    step = max(1, int(SAMPLE_RATE * frame_s))
+    loud = 0
+    for start in range(0, len(samples), step):
+        frame = samples[start : start + step]
+        if frame and math.sqrt(sum(s * s for s in frame) / len(frame)) > threshold:
+            loud += 1
+    return loud * frame_s
+
+
+def model_paths(lang: str) -> tuple[Path, Path]:
+    """The acoustic model folder and dictionary for ``lang``, or ``SpeechModelMissing``."""
+    try:
+        import pocketsphinx  # type: ignore[import-untyped]
+    except ImportError as error:
+        raise RobotError(
+            f"speech recognition unavailable: {error}",
+            hint="install the voice extra: pip install 'hriplan[voice]'",
+        ) from error
+    if lang != "en":
+        raise SpeechModelMissing(
+            f"no speech recognition model for language {lang!r}: pocketsphinx ships English only",
+            hint="the patient answers by touch or typing; the robot still speaks "
+            f"{lang!r} through espeak-ng",
+        )
+    root = Path(pocketsphinx.get_model_path()) / "en-us"
+    return root / "en-us", root / "cmudict-en-us.dict"
+
+
+class Recognizer:
+    """A pocketsphinx decoder with one named search per grammar (thread-safe)."""
+
+    def __init__(self, lang: str = "en") -> None:
+        self.lang = lang
+        hmm, dictionary = model_paths(lang)
+        from pocketsphinx import Decoder  # type: ignore[import-untyped]
+
+        self._decoder: Any = Decoder(
+            hmm=str(hmm), dict=str(dictionary), lm=None, loglevel="FATAL", samprate=SAMPLE_RATE
+        )
+        self._searches: dict[str, str] = {}
+        self._lock = threading.Lock()
+
+    def knows(self, word: str) -> bool:
+        """True when the pronunciation dictionary has ``word``."""
+        return self._decoder.lookup_word(word) is not None
+
+    def _activate(self, grammar: AnswerGrammar) -> None:
+        text = grammar.jsgf()
+        key = hashlib.sha1(text.encode()).hexdigest()[:16]
+        name = self._searches.get(key)
+        if name is None:
+            name = f"g{len(self._searches)}"
+            self._decoder.add_jsgf_string(name, text)
+            self._searches[key] = name
+        self._decoder.activate_search(name)
+
+    def recognize(self, pcm: bytes, grammar: AnswerGrammar) -> Recognition:
+        """Decode one utterance (16 kHz mono s16 PCM) against ``grammar``."""
+        started = time.perf_counter()
+        speech = speech_seconds(pcm)
+        if speech < MIN_SPEECH_S:
+            return Recognition("no_answer", speech_s=speech, seconds=time.perf_counter() - started)
+        with self._lock:
+            self._activate(grammar)
+            self._decoder.start_utt()
+            self._decoder.process_raw(pcm, full_utt=True)
+            self._decoder.end_utt()
+            hypothesis = self._decoder.hyp()
+            logmath = self._decoder.get_logmath()
+        text = hypothesis.hypstr if hypothesis is not None else ""
+        # The path score is relative to the best state of each frame (0 = the grammar
+        # path is the acoustically best one); per second of speech it is a confidence.
+        score = (
+            logmath.log(hypothesis.score)
+            if hypothesis is not None and hypothesis.score > 0
+            else -1e9
+        )
+        score_per_s = score / max(speech, 0.01)
+        value = grammar.match(text)
+        elapsed = time.perf_counter() - started
+        if value is None:
+            return Recognition(
+                "not_plausible",
+                text=text,
+                speech_s=speech,
+                seconds=elapsed,
+                score_per_s=score_per_s,
+            )
+        return Recognition(
+            "answer",
+            value=value,
+            text=text,
+            speech_s=speech,
+            seconds=elapsed,
+            score_per_s=score_per_s,
+        )

@@ -1,0 +1,265 @@
+"""The offline voice loop: espeak-ng speaks, pocketsphinx hears, against per-act grammars."""
+
+from __future__ import annotations
+
+import asyncio
+import io
+import shutil
+from collections.abc import Mapping
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip(
+    "pocketsphinx", reason="the voice extra is not installed: pip install 'hriplan[voice]'"
+)
+if shutil.which("espeak-ng") is None or shutil.which("sox") is None:
+    pytest.skip(
+        "espeak-ng and sox are not installed (apt-get install espeak-ng sox)",
+        allow_module_level=True,
+    )
+
+from hriplan.errors import RobotError
+from hriplan.execution.session import PreparedTask, prepare, run_on_backend
+from hriplan.robots.base import Listen, Option
+from hriplan.robots.voice import (
+    Recognizer,
+    Speaker,
+    SpeechModelMissing,
+    VoiceRobot,
+    WavFolderAudio,
+    grammar_for,
+    normalize,
+    number_words,
+)
+from hriplan.robots.voice.grammar import year_phrases
+from hriplan.robots.voice.tts import pcm_to_wav
+
+#: The voices the simulated patients speak with (espeak-ng variants).
+PATIENT_VOICES = ("en-us", "en-us+m3")
+
+#: Speech that is none of the Barthel answers.
+OUT_OF_GRAMMAR = (
+    "the weather is lovely today",
+    "I had soup for lunch",
+    "my daughter visits on sundays",
+    "hello",
+    "I don't know",
+    "can you repeat the question",
+    "I need to think about it",
+    "seven",
+)
+
+
+@pytest.fixture(scope="module")
+def recognizer() -> Recognizer:
+    return Recognizer("en")
+
+
+@pytest.fixture(scope="module")
+def barthel() -> PreparedTask:
+    return prepare("barthel")
+
+
+def barthel_items(prepared: PreparedTask) -> list[tuple[str, list[Option], dict[str, list[str]]]]:
+    items = []
+    for act in prepared.compiled.interaction.all_acts():
+        if act.answer is None or not act.answer.options:
+            continue
+        options = [Option(o.id, o.text["en"]) for o in act.answer.options]
+        synonyms = {o.id: list(o.synonyms.get("en", [])) for o in act.answer.options}
+        items.append((act.name, options, synonyms))
+    return items
+
+
+# ------------------------------------------------------------------ grammars
+
+
+def test_number_words_and_years() -> None:
+    assert number_words(0) == "zero"
+    assert number_words(84) == "eighty four"
+    assert number_words(100) == "one hundred"
+    assert number_words(2024) == "two thousand and twenty four"
+    assert number_words(1250) == "one thousand two hundred and fifty"
+    assert number_words(2004) == "two thousand and four"
+    assert year_phrases(1984) == {
+        "one thousand nine hundred and eighty four",
+        "one thousand nine hundred eighty four",
+        "nineteen eighty four",
+    }
+    assert "twenty twenty four" in year_phrases(2024)
+    assert "nineteen oh five" in year_phrases(1905)
+    assert normalize("I'm 84, thanks!") == "i'm eighty four thanks"
+
+
+def test_option_grammar_drops_ambiguous_and_unknown_phrases(recognizer: Recognizer) -> None:
+    options = [Option("a", "I need help"), Option("b", "I need help"), Option("c", "xyzzy plugh")]
+    grammar = grammar_for("act", "option", options, known_word=recognizer.knows)
+    assert grammar.phrases == {}
+    assert any("means a and b" in reason for reason in grammar.dropped)
+    assert any("xyzzy" in reason for reason in grammar.dropped)
+    with pytest.raises(ValueError):
+        grammar.jsgf()
+
+
+def test_grammar_matching_rules() -> None:
+    options = [Option("own", "I walk on my own with a stick"), Option("help", "I need some help")]
+    grammar = grammar_for("act", "option", options, synonyms={"help": ["help", "a lot of help"]})
+    assert grammar.match("i need some help") == "help"
+    assert grammar.match("a lot of help") == "help"
+    assert grammar.match("help") is None  # one-word synonyms are not speech phrases
+    assert grammar.match("i walk on my own with a") == "own"  # the last word clipped
+    assert grammar.match("i walk on") is None  # too little of the phrase
+    years = grammar_for("year", "year")
+    assert years.match("nineteen eighty four") == "1984"
+    assert years.match("nineteen eighty") == "1980"
+    assert years.match("nineteen") is None
+    days = grammar_for("day", "weekday")
+    assert days.match("tuesday") == "tuesday"
+    yes_no = grammar_for("c", "yesno")
+    assert (yes_no.match("yes please"), yes_no.match("that is wrong")) == ("yes", "no")
+    with pytest.raises(ValueError):
+        grammar_for("open", "text")
+
+
+def test_spanish_has_no_recognition_model() -> None:
+    with pytest.raises(SpeechModelMissing) as caught:
+        Recognizer("es")
+    assert "Spanish" in str(caught.value) or "'es'" in caught.value.message
+    assert caught.value.hint and "touch or typing" in caught.value.hint
+
+
+# ------------------------------------------------------------------ recognition
+
+
+def test_recognition_accuracy_over_every_barthel_option(
+    barthel: PreparedTask, recognizer: Recognizer
+) -> None:
+    heard: list[tuple[str, str, str, str | None]] = []
+    for act, options, synonyms in barthel_items(barthel):
+        grammar = grammar_for(
+            act, "option", options, synonyms=synonyms, known_word=recognizer.knows
+        )
+        assert set(grammar.phrases.values()) == {o.value for o in options}, grammar.dropped
+        for voice in PATIENT_VOICES:
+            speaker = Speaker(voice=voice)
+            for option in options:
+                result = recognizer.recognize(speaker.pcm(option.text), grammar)
+                heard.append((voice, option.text, option.value, result.value))
+    right = sum(expected == got for _, _, expected, got in heard)
+    accuracy = right / len(heard)
+    wrong = [h for h in heard if h[2] != h[3]]
+    print(f"\nvoice loop: {right}/{len(heard)} = {accuracy:.1%} in-grammar answers recognised")
+    assert accuracy >= 0.95, wrong
+    assert all(got is None for _, _, _, got in wrong), f"a wrong option was chosen: {wrong}"
+
+
+def test_out_of_grammar_speech_never_becomes_an_answer(
+    barthel: PreparedTask, recognizer: Recognizer
+) -> None:
+    speaker = Speaker(voice=PATIENT_VOICES[0])
+    accepted = []
+    for act, options, synonyms in barthel_items(barthel)[:6]:
+        grammar = grammar_for(
+            act, "option", options, synonyms=synonyms, known_word=recognizer.knows
+        )
+        for text in OUT_OF_GRAMMAR:
+            result = recognizer.recognize(speaker.pcm(text), grammar)
+            assert result.status in {"not_plausible", "no_answer", "answer"}
+            if result.is_answer:
+                accepted.append((act, text, result.text))
+    assert accepted == []
+
+
+def test_silence_is_no_answer(recognizer: Recognizer) -> None:
+    grammar = grammar_for("c", "yesno")
+    assert recognizer.recognize(b"\x00\x00" * 16000, grammar).status == "no_answer"
+
+
+# ------------------------------------------------------------------ the loop
+
+
+class SynthesizedPatient:
+    """Audio I/O of a patient who hears the robot and says the scripted option's text."""
+
+    def __init__(self, answers: Mapping[str, str], voice: str = "en-us") -> None:
+        self.answers = answers
+        self.speaker = Speaker(voice=voice)
+        self.heard: list[str] = []
+        self.said: list[tuple[str, str]] = []
+
+    def play(self, wav: bytes, text: str) -> None:
+        assert wav[:4] == b"RIFF"
+        self.heard.append(text)
+
+    def capture(self, listen: Listen) -> bytes | None:
+        texts = {o.value: o.text for o in listen.options}
+        value = self.answers.get(listen.act_id, "yes" if not texts else next(iter(texts)))
+        text = texts.get(value, value)
+        self.said.append((listen.act_id, text))
+        return self.speaker.pcm(text)
+
+
+ANSWERS = {
+    "feeding_a1": "needs_help",
+    "bathing_a1": "dependent",
+    "grooming_a1": "independent",
+    "dressing_a1": "needs_help",
+    "bowels_a1": "continent",
+    "bladder_a1": "occasional_accident",
+    "toilet_a1": "needs_help",
+    "transfers_a1": "major_help",
+    "mobility_a1": "walks_with_help",
+    "stairs_a1": "unable",
+}
+
+
+def test_barthel_by_voice_scores_what_the_patient_said(
+    barthel: PreparedTask, recognizer: Recognizer
+) -> None:
+    patient = SynthesizedPatient(ANSWERS, voice="en-us+m3")
+    robot = VoiceRobot(patient, recognizer=recognizer)
+    outcome = asyncio.run(run_on_backend(barthel, robot))
+    assert outcome.outcome == "completed", outcome.finish.reason
+    given = {a.act: (a.value, a.channel) for a in outcome.answers if a.value is not None}
+    assert given == {act: (value, "speech") for act, value in ANSWERS.items()}
+    expected = 0.0
+    for act, value in ANSWERS.items():
+        answer = barthel.compiled.act(act).answer
+        assert answer is not None
+        expected += next(o.points for o in answer.options if o.id == value)
+    assert sum(float(dict(a.extra).get("points", 0)) for a in outcome.answers) == expected
+    assert "Which answer describes how you eat?" in patient.heard
+
+
+def test_spanish_session_speaks_and_takes_typed_answers(tmp_path: Path) -> None:
+    prepared = prepare("barthel", "es")
+    typed = io.StringIO("".join(f"{n % 2 + 1}\n" for n in range(10)))
+    notices = io.StringIO()
+    robot = VoiceRobot(WavFolderAudio(tmp_path), typed_input=typed, notice_output=notices)
+    outcome = asyncio.run(run_on_backend(prepared, robot))
+    assert "no speech recognition model" in robot.notice and "typing" in robot.notice
+    assert "[voice] no speech recognition model" in notices.getvalue()
+    assert outcome.outcome == "completed", outcome.finish.reason
+    assert {a.channel for a in outcome.answers} == {"typed"}
+    spoken = sorted((tmp_path / "out").glob("*.wav"))
+    assert len(spoken) > 20 and all(p.read_bytes()[:4] == b"RIFF" for p in spoken)
+
+
+def test_wav_folder_reads_answers_in_order(tmp_path: Path) -> None:
+    audio = WavFolderAudio(tmp_path)
+    speaker = Speaker()
+    audio.play(speaker.wav("hello", "en"), "hello")
+    assert (tmp_path / "out" / "0001-say.wav").exists()
+    pcm = speaker.pcm("I need some help")
+    (tmp_path / "in" / "001.wav").write_bytes(pcm_to_wav(pcm))
+    listen = Listen(act_id="x", timeout_s=0.3)
+    assert audio.capture(listen) == pcm
+    assert audio.capture(listen) is None  # consumed; nothing else within the timeout
+
+
+def test_missing_espeak_is_a_clear_error(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(shutil, "which", lambda _name: None)
+    with pytest.raises(RobotError) as caught:
+        Speaker().wav("hello")
+    assert caught.value.hint and "apt-get install espeak-ng" in caught.value.hint
