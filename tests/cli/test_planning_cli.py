@@ -128,3 +128,12 @@ def test_plan_a_shipped_task_with_explanations() -> None:
     plan = parse_plan_text(run.stdout)
     assert len(plan) > 20
     assert "compile" in run.stderr
+
+
+def test_an_external_planners_invalid_plan_is_refused() -> None:
+    fake = Path(__file__).resolve().parents[1] / "backends" / "fake_planners" / "wrong_plan.py"
+    run = hriplan("plan", *VAULT_FILES, "--planner-cmd",
+                  f"{sys.executable} {fake} {{domain}} {{problem}}")
+    assert run.returncode == PlanStatus.ERROR.exit_code
+    assert "invalid plan" in run.stderr and "(have k1)" in run.stderr
+    assert run.stdout == ""

@@ -25,7 +25,8 @@ EXIT_CODES_HELP = (
 PLAN_HELP = (
     "Find a plan for DOMAIN and PROBLEM (PDDL files), or for a task (--task).\n\n"
     "The plan is printed on stdout as IPC lines '(action arg …)'; phase times (parse, ground, "
-    "search) and counts on stderr.\n\n" + EXIT_CODES_HELP
+    "search) and counts on stderr. A plan from any planner other than the built-in one is "
+    "checked by hriplan's validator first (an invalid one is an error).\n\n" + EXIT_CODES_HELP
 )
 
 VALIDATE_HELP = (
@@ -149,8 +150,17 @@ def plan_command(
         pddl_domain, pddl_problem = load_pddl_pair(domain, problem)
         phase = "parse"
     prepared = time.perf_counter()
-    result = _make_planner(planner, planner_cmd).solve(pddl_domain, pddl_problem, timeout)
+    chosen = _make_planner(planner, planner_cmd)
+    result = chosen.solve(pddl_domain, pddl_problem, timeout)
     typer.echo(format_stats(result, {phase: prepared - started}), err=True)
+    if result.plan is not None and chosen.name != "builtin":
+        # A peer's or a user's planner is not trusted: its plan is checked before it is printed.
+        from hriplan.planner.validate import validate_plan
+
+        report = validate_plan(pddl_domain, pddl_problem, result.plan)
+        if not report.valid:
+            typer.echo(f"{result.planner} returned an invalid plan: {report}", err=True)
+            raise typer.Exit(PlanStatus.ERROR.exit_code)
     if result.status is not PlanStatus.SOLVED or result.plan is None:
         message = f": {result.message}" if result.message else ""
         typer.echo(f"no plan ({result.status.value}){message}", err=True)
