@@ -760,6 +760,7 @@ class _Instantiator:
         self.var_ids: dict[AtomKey, int] = {}
         self._variables_of: dict[int, tuple[str, ...]] = {}
         self._cache: dict[tuple[int, tuple[str, ...]], object] = {}
+        self._effects: dict[tuple[int, tuple[str, ...]], object] = {}
 
     def _key(
         self, construct: Expression | Comparison, mapping: Mapping_
@@ -932,6 +933,21 @@ class _Instantiator:
         pre = self.conjunct(rule.literals, mapping)
         if pre is None:
             return None
+        action = self.ctx.domain.actions[rule.action_index]
+        name_args = args[: len(action.parameters)]
+        # the disjuncts of one precondition (and existential witnesses) share the effects
+        key = (rule.action_index, name_args)
+        cached = self._effects.get(key)
+        if cached is None:
+            cached = self._ground_effects(rule, mapping)
+            self._effects[key] = cached
+        if not isinstance(cached, tuple):
+            return None
+        effects: list[_Effect] = cached[0]
+        cost: float = cached[1]
+        return _Action(action.name, name_args, pre, effects, cost)
+
+    def _ground_effects(self, rule: Rule, mapping: Mapping_) -> tuple[list[_Effect], float] | object:
         unconditional = _Effect(None)
         conditional: dict[tuple[object, ...], _Effect] = {}
         cost = 1.0
@@ -966,10 +982,8 @@ class _Instantiator:
                             if index is not None:
                                 (target.add if part.kind == "add" else target.delete).append(index)
         except _Undefined:
-            return None
-        action = self.ctx.domain.actions[rule.action_index]
-        name_args = args[: len(action.parameters)]
-        return _Action(action.name, name_args, pre, [unconditional, *conditional.values()], cost)
+            return _UNDEFINED
+        return [unconditional, *conditional.values()], cost
 
     def _effect_target(
         self,
@@ -1085,14 +1099,19 @@ def _finish(
     by_step: dict[tuple[str, tuple[str, ...]], list[GroundAction]] = {}
     ordered: list[GroundAction] = []
     empty = GroundEffect.make((), (), (), ())
+    built: dict[int, tuple[GroundEffect | None, list[GroundEffect]]] = {}
     for action in actions:
-        main = effect(action.effects[0], ())
-        conditional = []
-        for eff in action.effects[1:]:
-            assert eff.condition is not None
-            made = effect(eff, [conjunction(c) for c in eff.condition])
-            if made is not None:
-                conditional.append(made)
+        made_effects = built.get(id(action.effects))
+        if made_effects is None:
+            conditional_made = []
+            for eff in action.effects[1:]:
+                assert eff.condition is not None
+                made = effect(eff, [conjunction(c) for c in eff.condition])
+                if made is not None:
+                    conditional_made.append(made)
+            made_effects = (effect(action.effects[0], ()), conditional_made)
+            built[id(action.effects)] = made_effects
+        main, conditional = made_effects
         if main is None and not conditional:
             continue
         ground_action = make_action(
