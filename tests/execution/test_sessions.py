@@ -175,3 +175,46 @@ def test_events_between_all_percept_kinds_never_crash(mini: PreparedTask) -> Non
         outcomes.add(outcome.outcome)
         assert outcome.stats.actions < 500
     assert outcomes <= {COMPLETED, COMPLETED_SUPERVISOR, HANDED_OVER}
+
+
+def test_pose_correction_points_at_the_wrong_arm() -> None:
+    from .conftest import DATA, ScriptedRobot
+
+    prepared = prepare(str(DATA / "mini_rehab.yaml"))
+    from hriplan.robots.base import Listen, PoseObserved, RunBehavior
+
+    def wrong_then_right(listen: Listen, tries: list[int] = [0]) -> PoseObserved:  # noqa: B006
+        tries[0] += 1
+        if tries[0] == 1:
+            return PoseObserved(pose=listen.target, correct=False, wrong_arms=("left",),
+                                command_id=listen.id)  # fmt: skip
+        return PoseObserved(pose=listen.target, correct=True, hold_s=4.0, command_id=listen.id)
+
+    robot = ScriptedRobot(answers={"arms_up_a1": [wrong_then_right]})
+    from hriplan.execution.drivers import run_virtual
+    from hriplan.execution.session import new_core
+    from hriplan.planner.backends import get_planner
+
+    core = new_core(prepared, get_planner("builtin"))
+    drive = run_virtual(core, robot)
+    assert drive.finish.outcome == COMPLETED
+    listens = [c for c in robot.commands if isinstance(c, Listen)]
+    assert listens[0].target == "arms_up" and ("hold_s", "3") in listens[0].details
+    pointing = [
+        c for c in robot.commands if isinstance(c, RunBehavior) and c.name == "point_at_arm"
+    ]
+    assert len(pointing) == 1 and pointing[0].arguments["arms"] == "left"
+    assert [a.correct for a in core.answers] == [False, True]
+
+
+@pytest.mark.parametrize("name", ["mini_rehab.yaml", "mini_tug.yaml"])
+def test_sensor_tasks_run_under_their_error_models(name: str) -> None:
+    from .conftest import DATA
+
+    prepared = prepare(str(DATA / name))
+    errors = ErrorModel(
+        wrong_pose=0.3, stage_miss={"seated": 0.2, "walked": 0.2}, overshoot=0.2, person_lost=0.2
+    )
+    for seed in range(10):
+        outcome = run_simulated(prepared, seed=seed, errors=errors, with_scores=False)
+        assert outcome.outcome in {COMPLETED, COMPLETED_SUPERVISOR}, outcome.finish.reason

@@ -36,7 +36,14 @@ COMMANDS: list[Command] = [
     base.ShowOptions(options=(Option("a", "Yes"), Option("b", "No")), act_id="q1_a1", id=2),
     base.ClearScreen(id=3),
     RunBehavior(name="adopt_pose", args=(("pose", "arms_up"),), id=4),
-    Listen(act_id="q1_a1", expect=Expect.POSE, target="arms_up", timeout_s=3.5, id=5),
+    Listen(
+        act_id="q1_a1",
+        expect=Expect.POSE,
+        target="arms_up",
+        timeout_s=3.5,
+        details=(("hold_s", "3"), ("left.shoulder_pitch", "-90")),
+        id=5,
+    ),
     base.CallSupervisor(reason="max_failed", message="Please come", id=6),
 ]
 PERCEPTS: list[Percept] = [

@@ -76,6 +76,7 @@ class ActScript:
     expect: Expect = Expect.ANSWER
     target: str = ""  # stage or pose a STAGE / POSE listen looks for
     listen_timeout_s: float = 15.0
+    details: tuple[tuple[str, str], ...] = ()  # what a robot needs to judge a pose
     behavior: str | None = None  # behaviour run during the act
     requires_plausible: bool = True
     requires_correct: bool = False
@@ -327,6 +328,7 @@ class ScriptConverter:
                 target=act.target,
                 lang=self.lang,
                 timeout_s=act.listen_timeout_s,
+                details=act.details,
                 id=next_id(),
             )
         )

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import datetime as dt
+import re
 import time
 import uuid
 from collections.abc import Callable, Mapping, Sequence
@@ -103,8 +104,9 @@ def script_from_compiled(
             options=options,
             answer_type=answer_type,
             expect=_expect_of(answer_type),
-            target=act.id,
+            target=_target_of(compiled, act),
             listen_timeout_s=timeout,
+            details=_details_of(act),
             behavior=act.behavior,
             requires_plausible=act.requires_plausible,
             requires_correct=act.requires_correct,
@@ -141,6 +143,28 @@ def script_from_compiled(
         component_at=component_at,
         silent_behaviors=silent | {"ignore", "none"},
     )
+
+
+_AUTO_ACT_ID = re.compile(r"[a-z]\d+$")
+
+
+def _target_of(compiled: CompiledTask, act: CommunicativeAct) -> str:
+    """The stage or pose a sensing act looks for: its own id, or its component's id
+    when the act's id was generated (``a1``)."""
+    if _AUTO_ACT_ID.fullmatch(act.id):
+        return compiled.component(act.name).id
+    return act.id
+
+
+def _details_of(act: CommunicativeAct) -> tuple[tuple[str, str], ...]:
+    """A pose's target angles, tolerance and hold time, for robots that judge poses."""
+    pose = act.answer.pose if act.answer is not None else None
+    if pose is None:
+        return ()
+    pairs = [(f"{side}.{joint}", f"{angle:g}") for side in ("left", "right")
+             for joint, angle in getattr(pose, side).model_dump().items()]  # fmt: skip
+    pairs += [("hold_s", f"{pose.hold_s:g}"), ("tolerance_deg", f"{pose.tolerance_deg:g}")]
+    return tuple(sorted(pairs))
 
 
 def _first(texts: Mapping[str, tuple[str, ...]], lang: str) -> str:

@@ -173,8 +173,9 @@ def _from_dict(registry: Mapping[str, type[_T]], data: Mapping[str, Any], what: 
             value = tuple(Option(str(o["value"]), str(o.get("text", o["value"]))) for o in value)
         elif item.name == "expect":
             value = Expect(value)
-        elif item.name == "args":
-            value = tuple(sorted((str(k), str(v)) for k, v in dict(value).items()))
+        elif item.name in {"args", "details"}:
+            pairs = value.items() if isinstance(value, Mapping) else value
+            value = tuple(sorted((str(k), str(v)) for k, v in pairs))
         elif isinstance(value, list):
             value = tuple(value)
         kwargs[item.name] = value
@@ -257,7 +258,9 @@ class Listen(Command):
     ``expect`` says which percept ends it (``Expect``); ``answer_type`` is the
     task file's type (``option``, ``yesno``, ``number``, ``year``, ``word``,
     ``text``…); ``options`` are the closed answers (empty for open ones);
-    ``target`` is the stage or pose looked for with ``STAGE`` / ``POSE``. The
+    ``target`` is the stage or pose looked for with ``STAGE`` / ``POSE``;
+    ``details`` are sorted (key, value) strings a robot may need to judge it
+    (a pose: ``left.shoulder_pitch`` … in degrees, ``tolerance_deg``, ``hold_s``). The
     robot itself must end it with ``NoAnswer`` when ``timeout_s`` passes."""
 
     kind: ClassVar[str] = "listen"
@@ -268,6 +271,7 @@ class Listen(Command):
     options: tuple[Option, ...] = ()
     target: str = ""
     lang: str = "en"
+    details: tuple[tuple[str, str], ...] = ()
 
 
 @dataclass(frozen=True, slots=True, kw_only=True)
