@@ -163,3 +163,18 @@ def test_action_bound_ends_a_session_that_would_not_end(mini: PreparedTask) -> N
     _, drive, _ = _run(mini, robot, limits=Limits(max_actions=7))
     assert drive.finish.outcome == HANDED_OVER
     assert "action bound" in drive.finish.reason
+
+
+def test_a_listen_ended_without_a_response_counts_as_silence(mini: PreparedTask) -> None:
+    from hriplan.robots.base import Done
+
+    def slip(listen: Listen) -> Done:
+        return Done(command_id=listen.id)
+
+    robot = ScriptedRobot(answers={"eat_a1": [slip, answer("independent")],
+                                   "year_a1": [answer("2026")]})  # fmt: skip
+    _core, drive, journal = _run(mini, robot)
+    assert drive.finish.outcome == COMPLETED
+    asked = [c for c in robot.commands if isinstance(c, Say) and c.act_id == "eat_a1"]
+    assert len(asked) == 2
+    assert "the robot sent no response" in _replan_causes(journal)[0]

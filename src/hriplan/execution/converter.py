@@ -390,6 +390,7 @@ class ScriptConverter:
         ignored: list[str] = []
         behavior_failed = False
         fatal: str | None = None
+        responded = False
 
         def apply(
             kind: PerceptKind, event: str | None = None, judged: Judgement | None = None
@@ -410,6 +411,8 @@ class ScriptConverter:
             if percept.command_id is not None and percept.command_id not in issued_ids:
                 ignored.append(f"stale {percept.kind} for command #{percept.command_id}")
                 continue
+            if isinstance(percept, AnswerGiven | StageDetected | PoseObserved | NoAnswer):
+                responded = True
             if isinstance(percept, AnswerGiven | StageDetected | PoseObserved):
                 if step.name == "receive-confirmation":
                     confirmed = isinstance(percept, AnswerGiven) and percept.value == "yes"
@@ -505,6 +508,16 @@ class ScriptConverter:
                 ignored.append(f"unknown percept {percept.type_name!r}")
             else:
                 ignored.append(f"unexpected percept {percept.kind}")
+        listened = any(isinstance(c, Listen) for c in self._issued)
+        if listened and not responded and fatal is None:
+            # the robot ended the listen without a response percept: treat it as silence
+            if step.name == "receive-confirmation":
+                apply(PerceptKind.NOT_CONFIRMED)
+            elif step.name == "receive-changed-response":
+                apply(PerceptKind.CHANGED_ANSWER)
+            else:
+                apply(PerceptKind.NO_ANSWER)
+            causes.append(f"{step.name}: the robot sent no response")
         self._issued = ()
         sensed = Sensed(frozenset(true), frozenset(false))
         return Sensing(

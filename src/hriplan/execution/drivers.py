@@ -171,5 +171,7 @@ async def _await_terminal(
         except RobotError as error:
             return f"robot disconnected: {error.message}"
         percepts.append(percept)
-        if is_terminal_for(percept, command):
+        # Any percept for this command ends it: a wrong kind (``done`` for a listen) is a
+        # protocol slip the converter reads as "no response", not a reason to hang.
+        if is_terminal_for(percept, command) or percept.command_id == command.id:
             return None
