@@ -556,3 +556,20 @@ def test_extra_closing_parenthesis_in_init_names_the_orphaned_fact() -> None:
     assert (error.line, error.column) == (3, 19)
     assert error.message == "expected a section such as (:init …), found '(road'"
     assert error.hint is not None and "closed too early" in error.hint
+
+
+def test_type_made_its_own_parent_explains_the_grouping_rule() -> None:
+    error = _domain_error(
+        _replace(DOMAIN, "(:types place truck)", "(:types place truck car - truck)")
+    )
+    assert (error.line, error.column) == (3, 17)
+    assert error.message == "type 'truck' is declared as a subtype of itself"
+    assert error.hint is not None
+    assert "every name before '- truck' takes it as parent (place truck car)" in error.hint
+
+
+def test_longer_type_cycle() -> None:
+    error = _domain_error(
+        _replace(DOMAIN, "(:types place truck)", "(:types place - truck truck - place)")
+    )
+    assert error.message == "cyclic type hierarchy: place - truck - place"

@@ -1030,6 +1030,15 @@ class _DomainBuilder(_Builder):
                 parents = tuple(dict.fromkeys(self.name(p, "a type name") for p in parent_syms))
                 parents_used.extend((p, self.name(p, "a type name")) for p in parent_syms)
                 for sym in pending:
+                    if sym.text in parents:
+                        group = " ".join(p.text for p in pending)
+                        self.semantic(
+                            f"type '{sym.text}' is declared as a subtype of itself",
+                            sym,
+                            f"every name before '- {_type_text(parents)}' takes it as parent "
+                            f"({group}); end the top-level names with '- object' or move "
+                            "them after the typed groups",
+                        )
                     self.declare_type(declared, declared_at, sym, parents)
                 pending = []
                 index += 2
