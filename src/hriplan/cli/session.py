@@ -103,6 +103,45 @@ def _print_result(outcome: Any, journal_path: Path | None) -> None:
     console.print(table)
 
 
+ROBOTS = ("sim", "console", "voice", "ros2", "naoqi")
+
+
+def _synonyms(prepared: Any) -> dict[str, dict[str, list[str]]]:
+    """Per act and option, the extra words that select the option (for speech grammars)."""
+    out: dict[str, dict[str, list[str]]] = {}
+    for act in prepared.compiled.interaction.all_acts():
+        if act.answer is None or not act.answer.options:
+            continue
+        out[act.name] = {
+            option.id: list(option.synonyms.get(prepared.lang, [])) for option in act.answer.options
+        }
+    return out
+
+
+def _backend_for(robot: str, prepared: Any, listen_timeout_s: float | None, url: str | None) -> Any:
+    """The real-time back end called ``robot`` (extras are imported only when chosen)."""
+    if robot == "console":
+        from hriplan.robots.console import ConsoleRobot
+
+        return ConsoleRobot(listen_timeout_s=listen_timeout_s or 300.0)
+    if robot == "voice":
+        from hriplan.robots.voice import VoiceRobot
+
+        return VoiceRobot(synonyms=_synonyms(prepared))
+    if robot == "ros2":
+        from hriplan.robots.ros2 import Ros2Robot
+
+        return Ros2Robot(namespace=url) if url else Ros2Robot()
+    if robot == "naoqi":
+        from hriplan.robots.naoqi import NaoqiRobot
+
+        return NaoqiRobot(url) if url else NaoqiRobot()
+    raise HriplanError(
+        f"unknown robot {robot!r}",
+        hint=f"use one of: {', '.join(ROBOTS)} (the tablet runs with `hriplan serve`)",
+    )
+
+
 def run_session(
     task: str,
     *,
@@ -116,6 +155,7 @@ def run_session(
     quiet: bool = False,
     listen_timeout_s: float | None = None,
     pace_s: float = 0.0,
+    robot_url: str | None = None,
 ) -> int:
     """Run one session with the live view; the exit code (0 completed, 1 handed over)."""
     from hriplan.execution.session import prepare, run_on_backend, run_simulated
@@ -139,20 +179,12 @@ def run_session(
             outcome = run_simulated(
                 prepared, seed=seed, planner=planner_obj, planner_name=planner, journal=sink
             )
-        elif robot == "console":
-            from hriplan.robots.console import ConsoleRobot
-
-            backend = ConsoleRobot(listen_timeout_s=listen_timeout_s or 300.0)
+        else:
+            backend = _backend_for(robot, prepared, listen_timeout_s, robot_url)
             outcome = asyncio.run(
                 run_on_backend(
                     prepared, backend, planner=planner_obj, planner_name=planner, journal=sink
                 )
-            )
-        else:
-            raise HriplanError(
-                f"unknown robot {robot!r}",
-                hint="use --robot sim or --robot console (web, ROS 2 and NAOqi have their own "
-                "commands)",
             )
     finally:
         sink.close()
@@ -169,8 +201,15 @@ def register(app: typer.Typer) -> None:
             str, typer.Argument(help="Shipped task name (barthel, mmse…) or a task file.")
         ],
         robot: Annotated[
-            str, typer.Option(help="sim (simulated patient) or console (you play the patient).")
+            str,
+            typer.Option(
+                help="sim (simulated patient), console (you play the patient), voice, ros2, naoqi."
+            ),
         ] = "sim",
+        robot_url: Annotated[
+            str | None,
+            typer.Option(help="naoqi: the robot's URL (tcp://host:9559); ros2: the namespace."),
+        ] = None,
         seed: Annotated[int, typer.Option(help="Seed of the simulated patient.")] = 0,
         lang: Annotated[str, typer.Option(help="Session language (en, es).")] = "en",
         planner: Annotated[str, typer.Option(help="builtin, enhsp, kairos or cmd.")] = "builtin",
@@ -200,7 +239,7 @@ def register(app: typer.Typer) -> None:
         code = run_session(
             task, robot=robot, seed=seed, lang=lang, planner=planner, planner_cmd=planner_cmd,
             journal=journal, write_journal=not no_journal, quiet=quiet,
-            listen_timeout_s=listen_timeout, pace_s=pace,
+            listen_timeout_s=listen_timeout, pace_s=pace, robot_url=robot_url,
         )  # fmt: skip
         raise typer.Exit(code)
 
