@@ -319,7 +319,8 @@ def test_every_visible_ipc_file_parses(domain_path: Path, problem_path: Path) ->
         warnings.simplefilter("ignore", PddlWarning)
         domain = load_domain(domain_path)
         problem = load_problem(problem_path, domain)
-    assert domain.actions and problem.goal is not None
+    assert domain.actions and problem.goal != TRUE
+    assert problem.init_atoms or problem.init_numeric
     assert problem.source == str(problem_path)
 
 
