@@ -94,7 +94,8 @@ class ErrorModel:
     ``person_lost`` is per session (the paper's 10 %: the patient leaves once,
     at a random command); ``no_answer``, ``wrong_answer`` and ``implausible``
     are per ``Listen`` for an answer; ``stage_miss`` per Get Up & Go stage;
-    ``overshoot`` the chance the walked distance exceeds the line;
+    ``overshoot`` the chance the walked distance exceeds the line (stages named with
+    ``walk``, ``line``…); a ``stage_miss`` key also covers stages whose name contains it;
     ``wrong_pose`` per pose attempt; ``event_hazard`` the per-command chance of
     a random extra event (soak tests); ``patient_returns`` the chance the
     patient comes back when called; ``confirm_no`` the chance the patient does
@@ -153,6 +154,9 @@ class AnswerSpace:
     plausible: tuple[str, ...] = ()
     implausible: tuple[str, ...] = ("I don't know", "banana")
 
+
+#: Stages whose detection measures the walked distance (where an overshoot can happen).
+OVERSHOOT_STAGE_WORDS = ("walk", "line", "3m", "distance")
 
 #: Distance (m) the Get Up & Go patient must walk.
 REQUIRED_DISTANCE_M = 3.0
@@ -322,7 +326,7 @@ class SimulatedRobot:
     def _stage(self, command: Listen) -> Percept:
         rng = self._rng
         stage = command.target
-        if rng.random() < self.errors.stage_miss.get(stage, 0.0):
+        if rng.random() < self._miss_probability(stage):
             self._advance(command.timeout_s)
             return NoAnswer(command_id=command.id, reason=f"{stage} not detected")
         if self._go_time is None and stage not in {"near_chair", "seated"}:
@@ -330,13 +334,21 @@ class SimulatedRobot:
         self._advance(rng.uniform(1.0, 3.0) * self._tug_pace)
         elapsed = 0.0 if self._go_time is None else self._clock - self._go_time
         distance: float | None = None
-        if stage in {"walked", "walked_3m", "reached_line"}:
+        if any(word in stage for word in OVERSHOOT_STAGE_WORDS):
             distance = REQUIRED_DISTANCE_M
             if rng.random() < self.errors.overshoot:
                 distance = round(REQUIRED_DISTANCE_M + rng.uniform(0.5, 2.0), 2)
         return StageDetected(
             stage=stage, elapsed_s=round(elapsed, 3), distance_m=distance, command_id=command.id
         )
+
+    def _miss_probability(self, stage: str) -> float:
+        """``stage_miss`` for a stage: its own key, else the first key its name contains
+        (``seated`` covers ``seated_again``), else 0."""
+        misses = self.errors.stage_miss
+        if stage in misses:
+            return misses[stage]
+        return next((p for key, p in misses.items() if key in stage), 0.0)
 
     def _pose(self, command: Listen) -> Percept:
         rng = self._rng
