@@ -8,12 +8,34 @@ regex re-scans the one line) only when an error, a warning or an action's
 location needs them. Well-formed arguments and initial facts take a fast path;
 anything unusual takes the checked path, which raises the precise error.
 
-Lenient where IPC files are sloppy (a :class:`PddlWarning` is issued): a
-missing or incomplete ``:requirements``, n-ary ``+``/``*``, ``total-time`` in a
-metric, a parent type that is used but never declared. Strict where meaning is
-at stake: every such error is a :class:`~hriplan.errors.PddlSyntaxError` or
-:class:`~hriplan.errors.PddlSemanticError` with file, line, column, the
-enclosing construct and a hint.
+Supported: ``:strips :typing`` (hierarchy, ``either``), constants,
+negative/disjunctive/existential/universal preconditions, ``imply``,
+``:equality`` (``(= t1 t2)`` on two object terms is :class:`Equals`; with a
+number or a function term on either side it is a numeric :class:`Comparison`),
+``when`` and ``forall`` effects, numeric fluents (``:functions`` with or
+without ``- number``; ``+ - * /``, unary minus; the five assignment
+operators), ``:action-costs`` and ``:metric``. Sections may come in any order.
+Rejected with :class:`~hriplan.errors.UnsupportedFeatureError`: durative
+actions, derived predicates, constraints, object fluents, timed literals.
+
+Lenient where IPC files are sloppy, with a :class:`PddlWarning` carrying
+file:line:col: a missing or incomplete ``:requirements``; an unknown
+requirement; ``-object`` written without a space; a parent type used but not
+declared; n-ary ``+ - * /`` (folded left-associatively into binary ops);
+``total-time`` in a metric (it counts steps); a 0-ary function written without
+parentheses; ``1.0`` in an :action-costs integer slot; a problem for another
+domain name; objects repeating a constant; repeated initial facts; a negative
+literal in ``:init``.
+
+Strict where meaning is at stake, with a :class:`~hriplan.errors.PddlSyntaxError`
+or :class:`~hriplan.errors.PddlSemanticError` carrying file, line, column, the
+enclosing construct and a hint: undefined predicate, function, type, constant
+or object; wrong arity; an object or constant of the wrong type; an undeclared
+variable; duplicate definitions (types, constants, objects, predicates,
+functions, actions, parameters, sections, two values for one fluent); a type
+hierarchy cycle; unbalanced parentheses (where the unclosed one opened, or
+where the stray one is, and where the structure broke); unknown sections and
+action keys; numbers out of float range; nesting deeper than ``MAX_DEPTH``.
 """
 
 from __future__ import annotations
