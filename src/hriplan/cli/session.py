@@ -92,7 +92,9 @@ def _print_result(outcome: Any, journal_path: Path | None) -> None:
         "answers", f"{len(answered)} given, {len(outcome.answers) - len(answered)} missed"
     )
     scores = outcome.scores
-    if scores:
+    if scores and "error" in scores:
+        table.add_row("score", str(scores["error"]))
+    elif scores:
         for key in ("total", "max", "band", "interpretation", "summary"):
             if key in scores and scores[key] not in (None, ""):
                 table.add_row(key, str(scores[key]))

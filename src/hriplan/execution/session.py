@@ -528,7 +528,10 @@ def score(prepared: PreparedTask, answers: Sequence[AnswerRecord]) -> dict[str, 
         from hriplan.clinical import score_session  # type: ignore[attr-defined]
     except ImportError:
         return None
-    result = score_session(prepared.compiled, [a.to_dict() for a in answers])
+    try:
+        result = score_session(prepared.compiled, [a.to_dict() for a in answers])
+    except Exception as error:  # a scoring bug must not lose a finished session
+        return {"error": f"scoring failed: {type(error).__name__}: {error}"}
     to_dict = getattr(result, "to_dict", None)
     if callable(to_dict):
         data = to_dict()
