@@ -274,6 +274,7 @@ class Rule:
     has_fluent_body: bool
     missing: int = 0
     """Nullary fluent body atoms not reached yet: the rule joins only once they all are."""
+    static_flags: tuple[bool, ...] = ()
     plans: dict[int, tuple[list[_JoinStep], tuple[TypedName, ...]]] = field(default_factory=dict)
 
 
@@ -433,13 +434,12 @@ class _Reachability:
                     type_checks,
                     has_fluent,
                     missing=len(nullary),
+                    static_flags=tuple(static_flags),
                 )
                 for predicate in nullary:
                     self.arming.setdefault(predicate, []).append(rule)
-                rule.plans[-1] = _plan_join(body, -1, variables, static_flags)
                 for pos, (predicate, _) in enumerate(body):
                     if not static_flags[pos]:
-                        rule.plans[pos] = _plan_join(body, pos, variables, static_flags)
                         self.triggers.setdefault(predicate, []).append((rule, pos))
                 self.rules.append(rule)
             self.effects.append(self._effect_templates(action_index))
@@ -548,7 +548,11 @@ class _Reachability:
             raise TimeoutError("grounding timed out")
 
     def join(self, rule: Rule, start: int, binding: Mapping_) -> None:
-        steps, free = rule.plans[start]
+        plan = rule.plans.get(start)
+        if plan is None:  # planned on first use: many rules of a big DNF never fire
+            plan = _plan_join(rule.body, start, rule.variables, rule.static_flags)
+            rule.plans[start] = plan
+        steps, free = plan
         self._join_from(rule, steps, 0, free, binding)
 
     def _join_from(
