@@ -54,8 +54,8 @@ def test_editor_error_next_to_field_then_fixed_task_plays(
     console.goto(base + "/editor")
     console.set_input_files("#upload-file", str(upload))
     console.click("#upload-button")
-    console.wait_for_selector(".field-issue")
-    issue = console.locator(".field-issue").first
+    console.wait_for_selector("#annotated .field-issue")
+    issue = console.locator("#annotated .field-issue").first
     broken_line = BROKEN_TASK.splitlines().index("          tpye: option") + 1
     assert issue.get_attribute("data-line") == str(broken_line)
     assert "components[1].acts[0].answer.tpye" in (issue.text_content() or "")
@@ -64,6 +64,12 @@ def test_editor_error_next_to_field_then_fixed_task_plays(
         "xpath=ancestor::tr"
     ).text_content()
     assert row_text is not None and "tpye: option" in row_text
+    # The form shows the same message beside the nearest field of that answer.
+    console.wait_for_selector(".form-issue")
+    form_row = console.locator(".form-issue").first.locator("xpath=ancestor::tr")
+    assert (form_row.locator("td.path").text_content() or "").startswith(
+        "components[1].acts[0].answer"
+    )
     steps.screenshot(console, tmp_path / "screens", "editor-error")
 
     console.fill("#yaml", MOOD_TASK)
@@ -74,12 +80,23 @@ def test_editor_error_next_to_field_then_fixed_task_plays(
     dialogue = console.text_content("#dialogue") or ""
     assert "Did you sleep well last night?" in dialogue
     assert "Do you enjoy your meals?" in dialogue
+    # Edit a question through the form: the YAML follows, comments and layout kept.
+    question = console.locator("input.form-input[data-path='components[2].acts[0].ask']")
+    question.fill("Do you enjoy your food?")
+    question.dispatch_event("change")
+    console.wait_for_function(
+        "document.getElementById('yaml').value.includes('Do you enjoy your food?')"
+    )
+    console.wait_for_function(
+        "document.getElementById('dialogue').textContent.includes('Do you enjoy your food?')"
+    )
+    edited = MOOD_TASK.replace("Do you enjoy your meals?", "Do you enjoy your food?")
     console.fill("#save-name", "mood-check")
     console.click("#save")
     console.wait_for_function(
         "document.getElementById('save-result').textContent.startsWith('saved as')"
     )
-    assert web_server.store.task_yaml("mood-check") == MOOD_TASK
+    assert web_server.store.task_yaml("mood-check") == edited
     steps.screenshot(console, tmp_path / "screens", "editor-fixed")
 
     console.goto(base + "/console")
@@ -89,7 +106,7 @@ def test_editor_error_next_to_field_then_fixed_task_plays(
     tablet = browser.new_context(viewport={"width": 390, "height": 844}).new_page()
     steps.pair_tablet(tablet, base, code)
     steps.start(console)
-    answers = {"Did you sleep well last night?": "yes", "Do you enjoy your meals?": "no"}
+    answers = {"Did you sleep well last night?": "yes", "Do you enjoy your food?": "no"}
     while steps.next_turn(tablet) == "listen":
         question = (tablet.text_content("#act-text") or "").strip()
         if question == "Did you sleep well last night?":

@@ -102,6 +102,16 @@ class SaveRequest(BaseModel):
     yaml: str = Field(max_length=1_000_000)
 
 
+class FieldsRequest(BaseModel):
+    yaml: str = Field(max_length=1_000_000)
+
+
+class SetFieldRequest(BaseModel):
+    yaml: str = Field(max_length=1_000_000)
+    path: str = Field(max_length=300)
+    value: str = Field(max_length=10_000)
+
+
 class InjectRequest(BaseModel):
     event: str
 
@@ -586,6 +596,22 @@ def build_app(config: WebConfig) -> FastAPI:
         if body.lang not in TABLET_TEXT:
             raise HTTPException(status_code=400, detail=f"unsupported language {body.lang!r}")
         return catalog.check_text(body.yaml, body.lang).to_dict()
+
+    @app.post("/api/tasks/fields", dependencies=[Depends(require_csrf)], response_model=None)
+    def task_fields(body: FieldsRequest, _clinician: ClinicianDep) -> Response:
+        try:
+            fields = catalog.form_fields(body.yaml)
+        except HriplanError as error:
+            return JSONResponse({"detail": str(error)}, status_code=422)
+        return JSONResponse({"fields": [field.to_dict() for field in fields]})
+
+    @app.post("/api/tasks/set-field", dependencies=[Depends(require_csrf)], response_model=None)
+    def task_set_field(body: SetFieldRequest, _clinician: ClinicianDep) -> Response:
+        try:
+            text = catalog.set_field(body.yaml, body.path, body.value)
+        except HriplanError as error:
+            return JSONResponse({"detail": str(error)}, status_code=422)
+        return JSONResponse({"yaml": text})
 
     @app.post("/api/tasks", dependencies=[Depends(require_csrf)], response_model=None)
     def save_task(body: SaveRequest, clinician: ClinicianDep) -> Response:

@@ -261,3 +261,123 @@ def item_labels(task_yaml: str, lang: str) -> dict[str, tuple[str, dict[str, str
                 options.update({o.id: text_in(o.text, lang) for o in act.answer.options})
         labels[component.id] = (text_in(component.title, lang) or component.id, options)
     return labels
+
+
+# ------------------------------------------------------------------ the form view
+
+#: Keys whose scalar values the form shows: what a clinician edits (texts, points, limits).
+FORM_KEYS = frozenset(
+    {"title", "description", "say", "ask", "do", "text", "label", "points",
+     "max_repetitions", "max_seconds", "min", "max"}
+)
+_PATH_PART = re.compile(r"([^.\[\]]+)|\[(\d+)\]")
+
+
+@dataclass(frozen=True, slots=True)
+class FormField:
+    """One editable value of the task file, at its YAML path and line."""
+
+    path: str
+    value: str
+    numeric: bool
+    line: int | None
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"path": self.path, "value": self.value, "numeric": self.numeric,
+                "line": self.line}
+
+
+def parse_path(path: str) -> list[str | int]:
+    """``components[1].acts[0].ask`` -> ``["components", 1, "acts", 0, "ask"]``."""
+    parts: list[str | int] = []
+    for name, index in _PATH_PART.findall(path):
+        parts.append(int(index) if index else name)
+    return parts
+
+
+def _round_trip() -> Any:
+    from ruamel.yaml import YAML
+
+    yaml = YAML(typ="rt")
+    yaml.preserve_quotes = True
+    yaml.width = 4096
+    yaml.indent(mapping=2, sequence=4, offset=2)  # the layout of the shipped task files
+    return yaml
+
+
+def _load_document(text: str) -> Any:
+    from io import StringIO
+
+    from ruamel.yaml.error import YAMLError
+
+    try:
+        return _round_trip().load(StringIO(text))
+    except YAMLError as error:
+        raise TaskFileError(f"not valid YAML: {error}") from None
+
+
+def form_fields(text: str) -> list[FormField]:
+    """The editable values of ``text`` in document order (texts, points, limits)."""
+    from hriplan.model.loading import LineMap, format_yaml_path
+
+    document = _load_document(text)
+    lines = LineMap(document)
+    fields: list[FormField] = []
+
+    def walk(node: Any, path: list[str | int], shown: bool) -> None:
+        if isinstance(node, dict):
+            for key, value in node.items():
+                walk(value, [*path, str(key)], shown or str(key) in FORM_KEYS)
+        elif isinstance(node, list):
+            for index, value in enumerate(node):
+                walk(value, [*path, index], shown)
+        elif shown and (isinstance(node, str | int | float) and not isinstance(node, bool)):
+            fields.append(
+                FormField(
+                    path=format_yaml_path(path),
+                    value=str(node),
+                    numeric=not isinstance(node, str),
+                    line=lines.line_of(path),
+                )
+            )
+
+    walk(document, [], False)
+    return fields
+
+
+def set_field(text: str, path: str, value: str) -> str:
+    """``text`` with the scalar at ``path`` replaced by ``value`` (comments and layout kept)."""
+    from io import StringIO
+
+    document = _load_document(text)
+    parts = parse_path(path)
+    if not parts:
+        raise TaskFileError("no field given", hint="pick a field of the form")
+    node = document
+    for part in parts[:-1]:
+        try:
+            node = node[part]
+        except (KeyError, IndexError, TypeError):
+            raise TaskFileError(f"no field {path!r} in the task file", yaml_path=path) from None
+    last = parts[-1]
+    try:
+        old = node[last]
+    except (KeyError, IndexError, TypeError):
+        raise TaskFileError(f"no field {path!r} in the task file", yaml_path=path) from None
+    if isinstance(old, dict | list):
+        raise TaskFileError(f"{path} is not a single value", yaml_path=path)
+    new: Any = value
+    if isinstance(old, int | float) and not isinstance(old, bool):
+        try:
+            number = float(value)
+        except ValueError:
+            raise TaskFileError(
+                f"{path} must be a number, not {value!r}", yaml_path=path
+            ) from None
+        new = int(number) if number.is_integer() and isinstance(old, int) else number
+    elif type(old) is not str and isinstance(old, str):
+        new = type(old)(value)  # keep the original quoting style
+    node[last] = new
+    out = StringIO()
+    _round_trip().dump(document, out)
+    return out.getvalue()

@@ -117,6 +117,100 @@
     });
   }
 
+  // ----- the form: every text, point and limit, with its checker messages beside it
+  let fields = [];
+  let lastIssues = [];
+
+  function pathParts(path) {
+    const parts = [];
+    (path || "").replace(/([^.\[\]]+)|\[(\d+)\]/g, function (_m, name, index) {
+      parts.push(index !== undefined ? "[" + index + "]" : name);
+      return "";
+    });
+    return parts;
+  }
+
+  function sharedPrefix(a, b) {
+    let n = 0;
+    while (n < a.length && n < b.length && a[n] === b[n]) n++;
+    return n;
+  }
+
+  // The field an issue concerns: the one whose path shares the longest start with it.
+  function fieldOfIssue(issue) {
+    const target = pathParts(issue.yaml_path);
+    let best = -1, bestLength = 0;
+    fields.forEach(function (field, index) {
+      const length = sharedPrefix(pathParts(field.path), target);
+      if (length > bestLength) { best = index; bestLength = length; }
+    });
+    return best;
+  }
+
+  function renderForm() {
+    const table = $("form-fields");
+    table.textContent = "";
+    const byField = {};
+    lastIssues.forEach(function (issue) {
+      const index = fieldOfIssue(issue);
+      (byField[index] = byField[index] || []).push(issue);
+    });
+    (byField[-1] || []).forEach(function (issue) {
+      const row = document.createElement("tr");
+      const cell = document.createElement("td");
+      cell.colSpan = 3;
+      cell.className = "field-issue form-issue";
+      cell.textContent = (issue.yaml_path ? issue.yaml_path + ": " : "") + issue.message;
+      row.appendChild(cell);
+      table.appendChild(row);
+    });
+    fields.forEach(function (field, index) {
+      const row = document.createElement("tr");
+      const label = document.createElement("td");
+      label.className = "path";
+      label.textContent = field.path;
+      const cell = document.createElement("td");
+      const input = document.createElement("input");
+      input.type = field.numeric ? "number" : "text";
+      input.value = field.value;
+      input.dataset.path = field.path;
+      input.className = "form-input";
+      input.addEventListener("change", function () { setField(field.path, input.value); });
+      cell.appendChild(input);
+      const messages = document.createElement("td");
+      (byField[index] || []).forEach(function (issue) {
+        const div = document.createElement("div");
+        div.className = "field-issue form-issue";
+        div.dataset.path = issue.yaml_path || "";
+        div.textContent = "← " + (issue.yaml_path ? issue.yaml_path + ": " : "") + issue.message;
+        messages.appendChild(div);
+      });
+      row.appendChild(label); row.appendChild(cell); row.appendChild(messages);
+      table.appendChild(row);
+    });
+  }
+
+  function loadFields() {
+    return postJson("/api/tasks/fields", { yaml: textarea.value }).then(function (result) {
+      if (result.ok) {
+        fields = result.data.fields;
+        $("form-state").textContent = fields.length + " fields";
+      } else {
+        fields = [];
+        $("form-state").textContent = "The form needs valid YAML: " + (result.data.detail || "");
+      }
+      renderForm();
+    });
+  }
+
+  function setField(path, value) {
+    postJson("/api/tasks/set-field", { yaml: textarea.value, path: path, value: value }).then(function (result) {
+      if (!result.ok) { $("form-state").textContent = result.data.detail || "not changed"; return; }
+      textarea.value = result.data.yaml;
+      check();
+    });
+  }
+
   function check() {
     const mine = ++generation;
     $("check-state").textContent = "checking…";
@@ -128,6 +222,8 @@
       renderIssues(issues);
       renderAnnotated(issues);
       renderDialogue(data.dialogue);
+      lastIssues = issues;
+      loadFields();
       if (data.plan_message) {
         const li = document.createElement("li");
         li.className = "error";
