@@ -15,6 +15,7 @@ from pathlib import Path
 
 import pytest
 
+from hriplan.errors import UnsupportedFeatureError
 from hriplan.pddl import PddlWarning, load_domain, load_problem
 from hriplan.pddl.model import (
     And,
@@ -118,7 +119,11 @@ def test_random_walks_agree_with_unified_planning(path: Path) -> None:
     steps = _ground_steps(simulator)
     if len(steps) > MAX_GROUND_STEPS:
         pytest.skip("too many ground steps for a random walk")
-    rng = random.Random(path.name)
+    try:
+        validate_with_unified_planning(domain, problem, ())
+    except UnsupportedFeatureError as error:
+        pytest.skip(f"unified-planning cannot express this problem: {error.message}")
+    rng = random.Random(f"{path.parent.name}/{path.name}")
     for _ in range(2):
         plan, final, seen, failing = _walk(simulator, steps, rng, rng.randint(3, 12))
         described = _with_goal(problem, _describe(final, seen))
