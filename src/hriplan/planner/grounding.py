@@ -1147,15 +1147,13 @@ def _finish(
         actions=action_tuple,
         init=State(init_facts, init_values),
         goal=tuple(dict.fromkeys(conjunction(c) for c in goal)),
-        static_atoms=frozenset(Atom(p, a) for p, a in ctx.static_atoms),
+        static_keys=frozenset(ctx.static_atoms),
         static_predicates=ctx.static_predicates,
-        irrelevant_atoms=frozenset(
-            Atom(*fact_keys[i]) for i in range(len(fact_keys)) if i not in fact_remap
+        irrelevant_keys=frozenset(fact_keys[i] for i in range(len(fact_keys)) if i not in fact_remap),
+        irrelevant_fluent_keys=frozenset(
+            var_keys[i] for i in range(len(var_keys)) if i not in var_remap
         ),
-        irrelevant_fluents=frozenset(
-            FluentRef(*var_keys[i]) for i in range(len(var_keys)) if i not in var_remap
-        ),
-        static_values={FluentRef(f, a): v for (f, a), v in ctx.static_values.items()},
+        static_value_keys=ctx.static_values,
         fact_ids={atom: i for i, atom in enumerate(facts)},
         variable_ids={ref: i for i, ref in enumerate(fluents)},
         successors=SuccessorGenerator(action_tuple),

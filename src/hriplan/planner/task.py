@@ -15,13 +15,15 @@ import math
 from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Literal as TypingLiteral
-from typing import NamedTuple, TypeAlias
+from typing import NamedTuple, TypeAlias, TypeVar
 
 from hriplan.errors import PlanningError
 from hriplan.pddl.model import AssignOperator, Atom, FluentRef
 from hriplan.planner.api import PlanStep
 
 ConditionOperator: TypeAlias = TypingLiteral[">=", ">", "=="]
+AtomKey: TypeAlias = tuple[str, tuple[str, ...]]
+_T = TypeVar("_T")
 
 
 class State(NamedTuple):
@@ -460,12 +462,13 @@ class GroundTask:
     init: State
     goal: tuple[GroundConjunction, ...]
     """Disjunctive normal form; the empty tuple is an unreachable goal."""
-    static_atoms: frozenset[Atom] = frozenset()
+    static_keys: frozenset[AtomKey] = frozenset()
+    """The true atoms of static predicates, as ``(predicate, args)`` (see :attr:`static_atoms`)."""
     static_predicates: frozenset[str] = frozenset()
-    irrelevant_atoms: frozenset[Atom] = frozenset()
-    """Reachable fluent atoms no condition mentions; dropped from the state."""
-    irrelevant_fluents: frozenset[FluentRef] = frozenset()
-    static_values: Mapping[FluentRef, float] = field(default_factory=dict, compare=False)
+    irrelevant_keys: frozenset[AtomKey] = frozenset()
+    """Reachable fluent atoms no condition mentions (dropped from the state)."""
+    irrelevant_fluent_keys: frozenset[AtomKey] = frozenset()
+    static_value_keys: Mapping[AtomKey, float] = field(default_factory=dict, compare=False)
     """Values of the numeric fluents no action changes (folded into constants)."""
     fact_ids: Mapping[Atom, int] = field(default_factory=dict, compare=False, repr=False)
     variable_ids: Mapping[FluentRef, int] = field(default_factory=dict, compare=False, repr=False)
@@ -473,6 +476,38 @@ class GroundTask:
     cache: dict[str, object] = field(default_factory=dict, compare=False, repr=False)
     """Per-task structures built on demand (the heuristic's tables); shared by
     :meth:`with_initial_state` copies, since they do not depend on the initial state."""
+
+    @property
+    def static_atoms(self) -> frozenset[Atom]:
+        """The true static atoms (folded away by grounding)."""
+        return self._cached("static_atoms", lambda: frozenset(Atom(*k) for k in self.static_keys))
+
+    @property
+    def irrelevant_atoms(self) -> frozenset[Atom]:
+        return self._cached(
+            "irrelevant_atoms", lambda: frozenset(Atom(*k) for k in self.irrelevant_keys)
+        )
+
+    @property
+    def irrelevant_fluents(self) -> frozenset[FluentRef]:
+        return self._cached(
+            "irrelevant_fluents",
+            lambda: frozenset(FluentRef(*k) for k in self.irrelevant_fluent_keys),
+        )
+
+    @property
+    def static_values(self) -> Mapping[FluentRef, float]:
+        return self._cached(
+            "static_values",
+            lambda: {FluentRef(*k): v for k, v in self.static_value_keys.items()},
+        )
+
+    def _cached(self, key: str, make: Callable[[], _T]) -> _T:
+        found = self.cache.get(key)
+        if found is None:
+            found = make()
+            self.cache[key] = found
+        return found  # type: ignore[return-value]
 
     def with_initial_state(self, state: State) -> GroundTask:
         """The same task solved from ``state`` (replanning without regrounding)."""
@@ -511,12 +546,12 @@ class GroundTask:
             if index is not None:
                 facts |= 1 << index
             elif atom.predicate in self.static_predicates:
-                if atom not in self.static_atoms:
+                if (atom.predicate, atom.args) not in self.static_keys:
                     raise StateMismatchError(
                         f"static atom {_atom_text(atom)} was false when the task was grounded",
                         hint="ground again with the predicate in fluent_predicates",
                     )
-            elif atom not in self.irrelevant_atoms:
+            elif (atom.predicate, atom.args) not in self.irrelevant_keys:
                 raise StateMismatchError(
                     f"atom {_atom_text(atom)} was unreachable when the task was grounded",
                     hint="ground again with this atom in may_become_true",
@@ -526,10 +561,11 @@ class GroundTask:
             var = self.variable_ids.get(fluent)
             if var is not None:
                 new_values[var] = value
-            elif fluent in self.static_values and self.static_values[fluent] != value:
+            elif self.static_value_keys.get((fluent.function, fluent.args), value) != value:
                 raise StateMismatchError(
                     f"static fluent {fluent.function} {' '.join(fluent.args)} was "
-                    f"{self.static_values[fluent]} when the task was grounded, not {value}",
+                    f"{self.static_value_keys[(fluent.function, fluent.args)]} when the task "
+                    f"was grounded, not {value}",
                     hint="ground the task again",
                 )
         return State(facts, tuple(new_values))
