@@ -74,7 +74,7 @@ def test_editor_error_next_to_field_then_fixed_task_plays(
 
     console.fill("#yaml", MOOD_TASK)
     console.wait_for_function(
-        "document.getElementById('check-state').textContent === 'no problems'"
+        "document.getElementById('check-state').textContent === 'no errors'"
     )
     console.wait_for_selector("#dialogue li")
     dialogue = console.text_content("#dialogue") or ""

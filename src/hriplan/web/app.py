@@ -616,7 +616,7 @@ def build_app(config: WebConfig) -> FastAPI:
     @app.post("/api/tasks", dependencies=[Depends(require_csrf)], response_model=None)
     def save_task(body: SaveRequest, clinician: ClinicianDep) -> Response:
         report = catalog.check_text(body.yaml, "en")
-        if report.issues or not report.playable:
+        if not report.playable:
             return JSONResponse(
                 {"detail": "the task has problems; fix them before saving",
                  **report.to_dict()},

@@ -58,8 +58,13 @@ class CheckReport:
     languages: tuple[str, ...] = field(default_factory=tuple)
 
     @property
+    def errors(self) -> tuple[Issue, ...]:
+        return tuple(issue for issue in self.issues if issue.severity == "error")
+
+    @property
     def playable(self) -> bool:
-        return not self.issues and self.plan_length is not None
+        """No errors (warnings are fine) and a nominal plan exists."""
+        return not self.errors and self.plan_length is not None
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -217,8 +222,8 @@ _SAYS = re.compile(r'^robot says:\s*"?(.*?)"?$')
 def require_playable(text: str, lang: str) -> None:
     """Refuse to start a session on a task that does not check or has no nominal plan."""
     report = check_text(text, lang)
-    if report.issues and any(issue.severity == "error" for issue in report.issues):
-        first = report.issues[0]
+    if report.errors:
+        first = report.errors[0]
         raise TaskFileError(
             first.message, yaml_path=first.yaml_path, line=first.line, hint=first.hint
         )

@@ -25,7 +25,7 @@
     list.textContent = "";
     issues.forEach(function (issue) {
       const li = document.createElement("li");
-      li.className = "issue";
+      li.className = "issue issue-" + (issue.severity || "error");
       const where = document.createElement("span");
       where.className = "issue-path";
       where.textContent = (issue.yaml_path || "(file)") + (issue.line ? " (line " + issue.line + ")" : "");
@@ -218,7 +218,10 @@
       if (mine !== generation) return;
       const data = result.data;
       const issues = data.issues || [];
-      $("check-state").textContent = !result.ok ? (data.detail || "error") : (issues.length ? issues.length + " problem(s)" : "no problems");
+      const errors = issues.filter(function (i) { return i.severity === "error"; }).length;
+      const warnings = issues.length - errors;
+      $("check-state").textContent = !result.ok ? (data.detail || "error")
+        : (errors ? errors + " error(s)" : "no errors") + (warnings ? ", " + warnings + " warning(s)" : "");
       renderIssues(issues);
       renderAnnotated(issues);
       renderDialogue(data.dialogue);
