@@ -6,6 +6,7 @@ import pytest
 from conftest import load_entry
 
 from catalogue import CatalogueEntry, load_catalogue
+from hriplan.errors import UnsupportedFeatureError
 from hriplan.planner.api import PlanStatus
 from hriplan.planner.backends import get_planner, validate_with_unified_planning
 from hriplan.planner.validate import validate_plan
@@ -20,7 +21,7 @@ def test_the_catalogue_covers_what_it_promises() -> None:
     for needed in ("counters", "conditional-effects", "forall-effects", "disjunctive",
                    "existential", "universal", "equality", "action-costs", "metric",
                    "scale-up", "scale-down", "hri-control-flow", "numerically-unreachable",
-                   "logically-unreachable", "relaxed-solvable"):
+                   "logically-unreachable", "relaxed-solvable", "empty-plan", "either"):
         assert needed in features, needed
     assert sum(not entry.solvable for entry in CATALOGUE) >= 8
 
@@ -36,6 +37,10 @@ def test_builtin_matches_the_manifest(entry: CatalogueEntry) -> None:
     assert result.plan is not None
     report = validate_plan(domain, problem, result.plan)
     assert report.valid, str(report)
-    assert validate_with_unified_planning(domain, problem, result.plan)
+    if "either" in entry.features:  # unified-planning has no union types
+        with pytest.raises(UnsupportedFeatureError):
+            validate_with_unified_planning(domain, problem, result.plan)
+    else:
+        assert validate_with_unified_planning(domain, problem, result.plan)
     if entry.shortest_plan_length is not None:
         assert len(result.plan) >= entry.shortest_plan_length

@@ -136,6 +136,7 @@ def _enhsp_command() -> str | None:
     return f"java -jar {ENHSP_JAR} -o {{domain}} -f {{problem}}"
 
 
+@pytest.mark.slow  # two JVM starts
 @pytest.mark.skipif(_enhsp_command() is None, reason="needs up-enhsp's jar and java")
 def test_a_real_planner_program_enhsp_as_a_command(vault: tuple) -> None:
     command = _enhsp_command()

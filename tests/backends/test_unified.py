@@ -8,7 +8,7 @@ import pytest
 from conftest import load_entry
 
 from catalogue import CatalogueEntry, load_catalogue
-from hriplan.errors import PlanningError
+from hriplan.errors import PlanningError, UnsupportedFeatureError
 from hriplan.pddl import parse_domain, parse_problem
 from hriplan.planner.api import Planner, PlanStatus, PlanStep
 from hriplan.planner.backends import (
@@ -23,8 +23,6 @@ from hriplan.planner.validate import validate_plan
 pytest.importorskip("unified_planning")
 
 CATALOGUE = load_catalogue()
-# ENHSP needs more than a minute on the 30-component interview; Kairos does it in ~2 s.
-ENHSP_SLOW = {"interview/problem05"}
 
 
 def _ids(entries: list[CatalogueEntry]) -> list[str]:
@@ -34,6 +32,10 @@ def _ids(entries: list[CatalogueEntry]) -> list[str]:
 @pytest.mark.parametrize("entry", CATALOGUE, ids=_ids(CATALOGUE))
 def test_every_catalogue_problem_converts(entry: CatalogueEntry) -> None:
     domain, problem = load_entry(entry)
+    if "either" in entry.features:
+        with pytest.raises(UnsupportedFeatureError, match="either"):
+            to_unified_planning(domain, problem)
+        return
     converted = to_unified_planning(domain, problem)
     assert set(converted.actions) == {action.name for action in domain.actions}
     assert len(converted.problem.goals) == 1
@@ -42,6 +44,10 @@ def test_every_catalogue_problem_converts(entry: CatalogueEntry) -> None:
 def _check_solution(planner: Planner, entry: CatalogueEntry, timeout: float) -> None:
     domain, problem = load_entry(entry)
     result = planner.solve(domain, problem, timeout=timeout)
+    if "either" in entry.features:  # unified-planning has no union types
+        assert result.status is PlanStatus.UNSUPPORTED
+        assert "either" in result.message
+        return
     if not entry.solvable:
         assert result.status is PlanStatus.UNSOLVABLE, result.message
         assert result.plan is None
@@ -55,14 +61,14 @@ def _check_solution(planner: Planner, entry: CatalogueEntry, timeout: float) -> 
         assert len(result.plan) >= entry.shortest_plan_length
 
 
-# Each ENHSP run starts a JVM (~1 s): by default one solvable problem per domain, the rest
-# (the unsolvable ones included) with -m slow.
-ENHSP_SOLVABLE = [
-    e for e in CATALOGUE
-    if e.solvable and e.name not in ENHSP_SLOW
-    and e is next(o for o in CATALOGUE if o.solvable and o.domain == e.domain)
-]
+# Each ENHSP run starts a JVM (1-3 s here): by default a few problems covering numeric
+# effects, conditional effects, rich preconditions and the HRI shape; the whole catalogue
+# (the unsolvable problems included) runs with -m slow.
+ENHSP_DEFAULT = {"fuel-logistics/problem02", "rooms/problem03",
+                 "interview/problem02", "depot-either/problem01"}
+ENHSP_SOLVABLE = [e for e in CATALOGUE if e.name in ENHSP_DEFAULT]
 ENHSP_REST = [e for e in CATALOGUE if e not in ENHSP_SOLVABLE]
+KAIROS_SLOW = {"interview/problem05"}
 
 
 @pytest.mark.parametrize("entry", ENHSP_SOLVABLE, ids=_ids(ENHSP_SOLVABLE))
@@ -76,7 +82,10 @@ def test_enhsp_on_the_rest_of_the_catalogue(entry: CatalogueEntry) -> None:
     _check_solution(get_planner("enhsp"), entry, timeout=300)
 
 
-@pytest.mark.parametrize("entry", CATALOGUE, ids=_ids(CATALOGUE))
+@pytest.mark.parametrize("entry", [
+    pytest.param(e, marks=[pytest.mark.slow] if e.name in KAIROS_SLOW else [], id=e.name)
+    for e in CATALOGUE
+])
 def test_kairos_matches_the_manifest(entry: CatalogueEntry) -> None:
     pytest.importorskip("up_kairos")
     _check_solution(get_planner("kairos"), entry, timeout=60)

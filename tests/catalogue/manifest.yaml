@@ -27,6 +27,12 @@ problems:
     solvable: false
     features: [numeric, counters, numerically-unreachable, relaxed-solvable]
     note: c0 >= 3 and c0 < c1 < c2 needs c2 >= 5 but counters stop at 4
+  counters/problem04-trivial:
+    domain: counters/domain.pddl
+    problem: counters/problem04-trivial.pddl
+    solvable: true
+    shortest_plan_length: 0
+    features: [numeric, empty-plan]
   fuel-logistics/problem01:
     domain: fuel-logistics/domain.pddl
     problem: fuel-logistics/problem01.pddl
@@ -178,3 +184,15 @@ problems:
     solvable: true
     shortest_plan_length: 212
     features: [hri-control-flow, scale]
+  depot-either/problem01:
+    domain: depot-either/domain.pddl
+    problem: depot-either/problem01.pddl
+    solvable: true
+    shortest_plan_length: 4
+    features: [either, constants, universal, numeric]
+  depot-either/problem02-unsolvable:
+    domain: depot-either/domain.pddl
+    problem: depot-either/problem02-unsolvable.pddl
+    solvable: false
+    features: [either, numeric, numerically-unreachable, relaxed-solvable]
+    note: two things to label and a single label

@@ -1,14 +1,22 @@
-"""``hriplan plan`` and ``hriplan validate`` run as a user runs them (a subprocess)."""
+"""``hriplan plan`` and ``hriplan validate`` through the real entry point ``main()``.
+
+Most tests call ``main()`` in-process (same error handling, no interpreter start-up); the
+malformed-file test runs a real subprocess to see exactly what a user sees.
+"""
 
 from __future__ import annotations
 
+import contextlib
+import io
 import re
 import subprocess
 import sys
 from pathlib import Path
+from unittest import mock
 
 import pytest
 
+from hriplan.cli.main import main
 from hriplan.pddl import load_domain, load_problem
 from hriplan.planner.api import PlanStatus
 from hriplan.planner.planfile import parse_plan_text
@@ -19,11 +27,27 @@ VAULT = CATALOGUE / "vault"
 VAULT_FILES = [str(VAULT / "domain.pddl"), str(VAULT / "problem01.pddl")]
 
 
-def hriplan(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+def hriplan_process(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "hriplan.cli.main", *args],
         capture_output=True, text=True, timeout=timeout, check=False,
     )
+
+
+def hriplan(*args: str) -> subprocess.CompletedProcess[str]:
+    """Run ``hriplan ARGS`` in this process through ``main()``; capture exit code and output."""
+    out, err = io.StringIO(), io.StringIO()
+    code = 0
+    with (
+        mock.patch.object(sys, "argv", ["hriplan", *args]),
+        contextlib.redirect_stdout(out),
+        contextlib.redirect_stderr(err),
+    ):
+        try:
+            main()
+        except SystemExit as done:
+            code = done.code if isinstance(done.code, int) else (0 if done.code is None else 1)
+    return subprocess.CompletedProcess(list(args), code, out.getvalue(), err.getvalue())
 
 
 def test_plan_prints_an_ipc_plan_on_stdout_and_phase_times_on_stderr(tmp_path: Path) -> None:
@@ -73,7 +97,7 @@ def test_validate_names_the_failing_step_and_the_unmet_condition(tmp_path: Path)
 def test_a_malformed_domain_gives_file_line_col_and_no_traceback(tmp_path: Path) -> None:
     broken = tmp_path / "broken.pddl"
     broken.write_text("(define (domain broken)\n  (:predicates (p ?x)\n  (:action a\n")
-    run = hriplan("plan", str(broken), VAULT_FILES[1])
+    run = hriplan_process("plan", str(broken), VAULT_FILES[1])
     assert run.returncode == 2
     assert re.search(rf"{re.escape(str(broken))}:\d+:\d+: ", run.stderr), run.stderr
     assert "Traceback" not in run.stderr
