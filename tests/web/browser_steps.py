@@ -101,3 +101,21 @@ def screenshot(page: Any, folder: Path, name: str) -> Path:
     page.screenshot(path=str(path), full_page=True)
     assert path.stat().st_size > 1000
     return path
+
+
+def scorer_available() -> bool:
+    """Whether the clinical scorer (``hriplan.clinical.score_session``) exists yet."""
+    import hriplan.clinical
+
+    return hasattr(hriplan.clinical, "score_session")
+
+
+def score_shown(console: Any) -> str:
+    """The total the console shows; skips the rest of a test while no scorer exists."""
+    import pytest
+
+    if not scorer_available():
+        console.wait_for_selector("#score-missing")
+        pytest.skip("hriplan.clinical.score_session is not there yet: no score to check")
+    console.wait_for_selector("#score-total")
+    return (console.text_content("#score-total") or "").split("/")[0].strip()

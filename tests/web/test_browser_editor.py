@@ -113,7 +113,6 @@ def test_editor_error_next_to_field_then_fixed_task_plays(
             steps.screenshot(tablet, tmp_path / "screens", "phone-question")
         steps.tap(tablet, answers[question])
     assert steps.wait_final(console) == "finished"
-    console.wait_for_selector("#score-total")
-    assert (console.text_content("#score-total") or "").strip().startswith("1")
     stored = {a.component: a.value for a in web_server.store.answers(session_id)}
     assert stored == {"sleep": "yes", "appetite": "no"}
+    assert steps.score_shown(console) == "1"

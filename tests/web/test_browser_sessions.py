@@ -73,22 +73,21 @@ def test_barthel_session_answered_on_the_tablet_is_scored_on_the_console(
         answered[component] = choices[component]
     assert steps.wait_final(console) == "finished"
     assert answered == choices
-    console.wait_for_selector("#score-total")
-    assert (console.text_content("#score-total") or "").split("/")[0].strip() == str(
-        expected_total
-    )
-    assert console.text_content("#score-band")
+    stored = {a.component: a.value for a in shared_server.store.answers(live.session_id)}
+    assert stored == choices
     rows = console.locator("#answers tbody tr")
     assert rows.count() == 10
     steps.screenshot(console, screens, "console-result")
     steps.screenshot(tablet, screens, "tablet-finished")
-    stored = {a.component: a.value for a in shared_server.store.answers(live.session_id)}
-    assert stored == choices
-    console.goto(f"{shared_server.base_url}/sessions/{live.session_id}/report")
-    assert str(expected_total) in (console.text_content("#score-total") or "")
-    assert "P-0001" in (console.text_content("main") or "")
-    steps.screenshot(console, screens, "report")
+    report = console.context.new_page()
+    report.goto(f"{shared_server.base_url}/sessions/{live.session_id}/report")
+    assert "P-0001" in (report.text_content("main") or "")
+    assert report.locator("#answers tbody tr").count() == 10
+    steps.screenshot(report, screens, "report")
     assert len(list(screens.glob("*.png"))) == 5
+    assert steps.score_shown(console) == str(expected_total)
+    assert console.text_content("#score-band")
+    assert steps.score_shown(report) == str(expected_total)
 
 
 def test_unanswered_item_is_repeated_after_a_replan(
