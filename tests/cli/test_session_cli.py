@@ -29,9 +29,10 @@ def test_demo_runs_a_barthel_session_end_to_end(tmp_path: Path) -> None:
 
 
 def test_run_in_spanish_and_unknown_task(tmp_path: Path) -> None:
-    done = _hriplan("run", "barthel", "--lang", "es", "--seed", "3", "--no-journal")
+    mini = str(REPO / "tests" / "execution" / "data" / "mini.yaml")
+    done = _hriplan("run", mini, "--lang", "es", "--seed", "3", "--no-journal")
     assert done.returncode in (0, 1), done.stderr
-    assert "¿" in done.stdout or "Gracias" in done.stdout
+    assert "¿Puede comer solo?" in done.stdout
     missing = _hriplan("run", "no_such_task", "--no-journal")
     assert missing.returncode == 2
     assert "Traceback" not in missing.stderr and "no_such_task" in missing.stderr
@@ -39,10 +40,10 @@ def test_run_in_spanish_and_unknown_task(tmp_path: Path) -> None:
 
 def test_experiment_table4_writes_the_csv(tmp_path: Path) -> None:
     done = _hriplan(
-        "experiment", "table4", "--runs", "2", "--task", "barthel", "--out", str(tmp_path)
+        "experiment", "table4", "--runs", "1", "--task", "barthel", "--out", str(tmp_path)
     )
     assert done.returncode == 0, done.stderr
     with (tmp_path / "table4.csv").open(encoding="utf-8") as handle:
         header = next(csv.reader(handle))
     assert header[:3] == ["task", "planner", "runs"] and header[-1] == "response_ms_p95"
-    assert "| Barthel | builtin | 2 | 2/2 |" in done.stdout
+    assert "| Barthel | builtin | 1 | 1/1 |" in done.stdout

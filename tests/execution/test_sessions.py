@@ -137,7 +137,7 @@ async def _with_short_timeouts(factory):  # type: ignore[no-untyped-def]
     real = drivers._await_terminal
 
     async def quick(backend, command, percepts, grace_s, *, cap_s=None):  # type: ignore[no-untyped-def]
-        return await real(backend, command, percepts, 0.0, cap_s=0.2 if cap_s is None else cap_s)
+        return await real(backend, command, percepts, 0.0, cap_s=0.2)
 
     drivers._await_terminal = quick  # type: ignore[assignment]
     try:
