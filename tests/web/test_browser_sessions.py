@@ -77,6 +77,10 @@ def test_barthel_session_answered_on_the_tablet_is_scored_on_the_console(
     assert stored == choices
     rows = console.locator("#answers tbody tr")
     assert rows.count() == 10
+    points = console.eval_on_selector_all(
+        "#answers tbody tr", "rows => rows.map(r => r.children[2].textContent.trim())"
+    )
+    assert sum(int(float(p)) for p in points) == expected_total
     steps.screenshot(console, screens, "console-result")
     steps.screenshot(tablet, screens, "tablet-finished")
     report = console.context.new_page()

@@ -251,20 +251,34 @@ def text_in(text: Any, lang: str) -> str:
     return str(text)
 
 
+@dataclass(frozen=True, slots=True)
+class ItemLabel:
+    """How the result table names a component and its answer options."""
+
+    title: str
+    options: dict[str, str]  # option id -> text in the session language
+    points: dict[str, float]  # option id -> the points the task file gives it
+
+
 @functools.lru_cache(maxsize=32)
-def item_labels(task_yaml: str, lang: str) -> dict[str, tuple[str, dict[str, str]]]:
-    """Per component id: its title and the text of each answer option, in ``lang``."""
+def item_labels(task_yaml: str, lang: str) -> dict[str, ItemLabel]:
+    """Per component id: its title, and each answer option's text and points."""
     try:
         task, _lines = parse_task_text(task_yaml)
     except HriplanError:
         return {}
-    labels: dict[str, tuple[str, dict[str, str]]] = {}
+    labels: dict[str, ItemLabel] = {}
     for component in task.components:
         options: dict[str, str] = {}
+        points: dict[str, float] = {}
         for act in component.acts:
             if act.answer is not None:
-                options.update({o.id: text_in(o.text, lang) for o in act.answer.options})
-        labels[component.id] = (text_in(component.title, lang) or component.id, options)
+                for option in act.answer.options:
+                    options[option.id] = text_in(option.text, lang)
+                    points[option.id] = option.points
+        labels[component.id] = ItemLabel(
+            text_in(component.title, lang) or component.id, options, points
+        )
     return labels
 
 

@@ -536,16 +536,21 @@ class SessionManager:
             points = view.result.get("items", {}) or {}
         items: dict[str, dict[str, Any]] = {}
         for answer in self.store.answers(session_id):
-            title, options = labels.get(answer.component, (answer.component, {}))
+            label = labels.get(answer.component)
             item = items.setdefault(
                 answer.component,
-                {"component": title, "value": None, "attempts": 0,
-                 "modality": "", "points": points.get(answer.component)},
+                {"component": label.title if label else answer.component, "value": None,
+                 "attempts": 0, "modality": "", "points": points.get(answer.component)},
             )
             item["attempts"] = max(item["attempts"], answer.attempt)
             if answer.value is not None:
-                item["value"] = options.get(answer.value, answer.value)
+                item["value"] = label.options.get(answer.value, answer.value) if label else (
+                    answer.value
+                )
                 item["modality"] = answer.modality
+                if answer.component not in points and label and answer.value in label.points:
+                    # Before (or without) a score: the points the task file gives the option.
+                    item["points"] = _number(label.points[answer.value])
         return list(items.values())
 
     def result_html(self, session_id: str) -> str:
@@ -570,3 +575,7 @@ def _describe_percept(percept: Percept) -> str:
     data.pop("type", None)
     details = ", ".join(f"{k}={v}" for k, v in data.items() if v not in (None, "", ()))
     return percept.kind + (f" ({details})" if details else "")
+
+
+def _number(value: float) -> float | int:
+    return int(value) if float(value).is_integer() else value

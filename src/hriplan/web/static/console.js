@@ -68,11 +68,11 @@
     fillList($("alerts"), state.alerts, function (li, text) { li.textContent = "⚠ " + text; });
     fillList($("plan"), state.plan_ahead, function (li, step) { li.textContent = step; });
     fillList($("replans"), state.replans, function (li, r) {
-      li.className = "replan";
+      li.className = "t-replan";
       li.textContent = r.at + "  " + r.cause + (r.plan_length !== null && r.plan_length !== undefined ? "  → " + r.plan_length + " steps" : "");
     });
     fillList($("timeline"), state.timeline.slice().reverse(), function (li, entry) {
-      li.className = entry.kind;
+      li.className = "t-" + entry.kind;
       li.textContent = entry.at + "  " + entry.text;
     });
     if (state.result_html !== undefined && state.result_html !== null) $("result").innerHTML = state.result_html;
