@@ -67,7 +67,9 @@ def _check_solution(planner: Planner, entry: CatalogueEntry, timeout: float) -> 
 ENHSP_DEFAULT = {"fuel-logistics/problem02", "rooms/problem03",
                  "interview/problem02", "depot-either/problem01"}
 ENHSP_SOLVABLE = [e for e in CATALOGUE if e.name in ENHSP_DEFAULT]
-ENHSP_REST = [e for e in CATALOGUE if e not in ENHSP_SOLVABLE]
+# ENHSP does not finish interview/problem05 (30 components) within minutes: see bench/results.
+ENHSP_REST = [e for e in CATALOGUE
+              if e not in ENHSP_SOLVABLE and e.name != "interview/problem05"]
 KAIROS_SLOW = {"interview/problem05"}
 
 
