@@ -16,7 +16,10 @@
 
 (define (domain hri)
   (:requirements :typing :fluents :conditional-effects :negative-preconditions)
-  (:types component com_act event behavior)
+  (:types component com_act event behavior - object
+          directive_act hint_act - com_act
+          interrupt_event skip_event response_failed_event max_failed_components_event - event
+          component_failed_event - skip_event)
 
   (:predicates
     ; --- definition: component (Table 1)
@@ -29,7 +32,6 @@
     ; --- definition: communicative act (Table 1)
     (belongs ?l - com_act ?q - component)
     (is_last_of_component ?l - com_act)
-    (is_first_of_component ?l - com_act)                                  ; (ext)
     (is_1st_component_farewell ?l - com_act)
     (is_restoration_point ?l - com_act)
     (requires_behavior ?l - com_act)
@@ -40,11 +42,6 @@
     (hint ?l - com_act ?h - com_act)
     (has_hint ?l - com_act)                                               ; (ext) act-level has_hints
     (response_failed_behavior ?l - com_act ?e - event ?b - behavior)
-    ; --- definition: kinds of event (ext: the model's standard events)
-    (response_failed_event ?e - event)
-    (component_failed_event ?e - event)
-    (max_failed_components_event ?e - event)
-    (skips_component ?e - event)
     ; --- internal (Table 2)
     (interaction_configured)
     (interaction_finished)
@@ -73,6 +70,7 @@
     (max_failed_responses ?q - component)
     (com_act_position ?l - com_act)
     (max_repetitions ?l - com_act)
+    (first_com_act_position ?q - component)                             ; (ext)
     ; internal
     (current_component)
     (current_com_act)
@@ -143,7 +141,7 @@
   ; response_is_plausible and response_is_correct from that judgement (the effects below are
   ; the nominal expectation).
   (:action receive-response
-    :parameters (?q - component ?l - com_act)
+    :parameters (?q - component ?l - directive_act)
     :precondition
     (and
       (can_continue)
@@ -164,7 +162,7 @@
   ; Accept a plausible response; drop an implausible one (the act is then asked again or fails)
   ; unless a hint can still be given (validate-plausibility-and-hint).
   (:action validate-response-plausability
-    :parameters (?q - component ?l - com_act)
+    :parameters (?q - component ?l - directive_act)
     :precondition
     (and
       (can_continue)
@@ -191,7 +189,7 @@
 
   ; Accept a correct response; drop a wrong one unless a hint can still be given.
   (:action validate-response-correctness
-    :parameters (?q - component ?l - com_act)
+    :parameters (?q - component ?l - directive_act)
     :precondition
     (and
       (can_continue)
@@ -328,7 +326,7 @@
 
   ; Hints: the response is not plausible / not correct and the act can still be repeated.
   (:action validate-plausibility-and-hint
-    :parameters (?q - component ?l - com_act ?h - com_act)
+    :parameters (?q - component ?l - directive_act ?h - hint_act)
     :precondition
     (and
       (can_continue)
@@ -347,7 +345,7 @@
       (not (response_is_correct ?q))))
 
   (:action validate-correction-and-hint
-    :parameters (?q - component ?l - com_act ?h - com_act)
+    :parameters (?q - component ?l - directive_act ?h - hint_act)
     :precondition
     (and
       (can_continue)
@@ -366,7 +364,7 @@
 
   ; Response failed: the act was repeated its maximum number of times without a usable answer.
   (:action raise-response-failed-event
-    :parameters (?q - component ?l - com_act ?e - event)
+    :parameters (?q - component ?l - directive_act ?e - response_failed_event)
     :precondition
     (and
       (can_continue)
@@ -377,13 +375,12 @@
       (>= (repetitions ?l) (max_repetitions ?l))
       (not (waiting_for_response))
       (not (response_received ?q))
-      (response_failed_event ?e)
       (not (detected_event ?e)))
     :effect (detected_event ?e))
 
   ; Run the act's response-failed behaviour and go on with the next act.
   (:action handle-wrong-response
-    :parameters (?q - component ?l - com_act ?e - event ?b - behavior)
+    :parameters (?q - component ?l - directive_act ?e - response_failed_event ?b - behavior)
     :precondition
     (and
       (can_continue)
@@ -391,7 +388,6 @@
       (= (component_position ?q) (current_component))
       (= (com_act_position ?l) (current_com_act))
       (detected_event ?e)
-      (response_failed_event ?e)
       (response_failed_behavior ?l ?e ?b))
     :effect
     (and
@@ -401,7 +397,7 @@
 
   ; Component failed: its acts ran out before enough responses were obtained.
   (:action raise-component-failed-event-no-response
-    :parameters (?q - component ?l - com_act ?e - event)
+    :parameters (?q - component ?l - com_act ?e - component_failed_event)
     :precondition
     (and
       (can_continue)
@@ -412,7 +408,6 @@
       (< (responses_received ?q) (responses_required ?q))
       (< (number_failed_responses ?q) (max_failed_responses ?q))
       (not (component_failed ?q))
-      (component_failed_event ?e)
       (not (detected_event ?e)))
     :effect
     (and
@@ -422,14 +417,13 @@
 
   ; Component failed: too many of its responses failed (acts repeated to their maximum).
   (:action raise-component-failed-event-max-repetitions
-    :parameters (?q - component ?e - event)
+    :parameters (?q - component ?e - component_failed_event)
     :precondition
     (and
       (can_continue)
       (= (component_position ?q) (current_component))
       (>= (number_failed_responses ?q) (max_failed_responses ?q))
       (not (component_failed ?q))
-      (component_failed_event ?e)
       (not (detected_event ?e)))
     :effect
     (and
@@ -440,13 +434,12 @@
   ; Skip the current component (it failed, or the recipient asked to skip it): go on with the
   ; next one and call the supervisor at the end.
   (:action skip-component
-    :parameters (?q - component ?e - event ?b - behavior)
+    :parameters (?q - component ?e - skip_event ?b - behavior)
     :precondition
     (and
       (interaction_configured)
       (= (component_position ?q) (current_component))
       (detected_event ?e)
-      (skips_component ?e)
       (behavior_of_event ?q ?e ?b)
       (not (has_alternative ?q))
       (< (failed_components) (max_failed_components)))
@@ -465,18 +458,15 @@
 
   ; Instead of skipping a component that has an alternative, go on with the alternative.
   (:action switch-to-alternative-component
-    :parameters (?q - component ?a - component ?l - com_act ?e - event ?b - behavior)
+    :parameters (?q - component ?a - component ?e - skip_event ?b - behavior)
     :precondition
     (and
       (interaction_configured)
       (= (component_position ?q) (current_component))
       (detected_event ?e)
-      (skips_component ?e)
       (behavior_of_event ?q ?e ?b)
       (alternative ?q ?a)
       (not (component_failed ?a))
-      (belongs ?l ?a)
-      (is_first_of_component ?l)
       (< (failed_components) (max_failed_components)))
     :effect
     (and
@@ -487,17 +477,16 @@
       (not (waiting_for_confirmation))
       (not (response_change_required))
       (not (waiting_for_response_change))
-      (assign (current_com_act) (com_act_position ?l))))
+      (assign (current_com_act) (first_com_act_position ?a))))
 
   ; Too many failed components: run the event's behaviour and end the interaction.
   (:action raise-max-component-failed-event
-    :parameters (?q - component ?e - event ?b - behavior)
+    :parameters (?q - component ?e - max_failed_components_event ?b - behavior)
     :precondition
     (and
       (interaction_configured)
       (= (component_position ?q) (current_component))
       (>= (failed_components) (max_failed_components))
-      (max_failed_components_event ?e)
       (behavior_of_event ?q ?e ?b)
       (not (detected_event ?e)))
     :effect
@@ -513,23 +502,24 @@
 
   ; Paper, Figure 6: run the event's behaviour and continue from where the interaction was.
   (:action handle-event-and-resume
-    :parameters (?q - component ?e - event ?b - behavior)
+    :parameters (?q - component ?e - interrupt_event ?b - behavior)
     :precondition
     (and
       (not (can_continue))
       (detected_event ?e)
       (behavior_of_event ?q ?e ?b)
       (= (component_position ?q) (current_component))
-      (not (has_restoration_points ?q))
-      (not (skips_component ?e)))
+      (not (has_restoration_points ?q)))
     :effect
     (and
       (can_continue)
       (not (detected_event ?e))))
 
-  ; Run the event's behaviour and go back to the component's current restoration point.
+  ; Run the event's behaviour and go back to a current restoration point of the component: the
+  ; act is said again from its first phrasing. (Non-directive acts after it are said again too:
+  ; the act pointer only moves forward otherwise, so their max_repetitions bounds restorations.)
   (:action handle-event-and-go-back
-    :parameters (?q - component ?e - event ?b - behavior ?l - com_act)
+    :parameters (?q - component ?e - interrupt_event ?b - behavior ?l - com_act)
     :precondition
     (and
       (not (can_continue))
@@ -537,7 +527,6 @@
       (behavior_of_event ?q ?e ?b)
       (= (component_position ?q) (current_component))
       (has_restoration_points ?q)
-      (not (skips_component ?e))
       (belongs ?l ?q)
       (current_restoration_point ?l))
     :effect
@@ -550,9 +539,7 @@
       (not (response_is_correct ?q))
       (not (waiting_for_confirmation))
       (assign (current_com_act) (com_act_position ?l))
-      (forall (?o - com_act)
-        (when (and (belongs ?o ?q) (>= (com_act_position ?o) (com_act_position ?l)))
-          (assign (repetitions ?o) 0)))))
+      (assign (repetitions ?l) 0)))
 
   (:action finish-interaction-call-supervisor
     :parameters (?q - component)

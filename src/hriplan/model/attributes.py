@@ -55,10 +55,11 @@ ATTRIBUTES: Final[tuple[Attribute, ...]] = (
     Attribute("belongs", "com_act", _D, False, "the act belongs to the component"),
     Attribute("com_act_position", "com_act", _D, True, "position of the act in its component"),
     Attribute("max_repetitions", "com_act", _D, True, "times the act may be said"),
-    Attribute("is_last_of_component", "com_act", _D, False, "last act of its component"),
     Attribute(
-        "is_first_of_component", "com_act", _D, False, "first act of its component", in_paper=False
+        "first_com_act_position", "component", _D, True, "position of its first act",
+        in_paper=False,
     ),
+    Attribute("is_last_of_component", "com_act", _D, False, "last act of its component"),
     Attribute("is_1st_component_farewell", "com_act", _D, False, "first act of the farewell"),
     Attribute("is_restoration_point", "com_act", _D, False, "go back here after an event"),
     Attribute("requires_behavior", "com_act", _D, False, "a behaviour runs during the act"),
@@ -71,20 +72,6 @@ ATTRIBUTES: Final[tuple[Attribute, ...]] = (
     Attribute("hint", "com_act", _D, False, "relation: act -> its hint act"),
     Attribute("has_hint", "com_act", _D, False, "the act has a hint", in_paper=False),
     Attribute("response_failed_behavior", "com_act", _D, False, "act-event-behaviour relation"),
-    Attribute(
-        "response_failed_event", "event", _D, False, "the event of a failed act", in_paper=False
-    ),
-    Attribute(
-        "component_failed_event", "event", _D, False, "the event of a failed component",
-        in_paper=False,
-    ),
-    Attribute(
-        "max_failed_components_event", "event", _D, False, "too many failed components",
-        in_paper=False,
-    ),
-    Attribute(
-        "skips_component", "event", _D, False, "handled by skipping the component", in_paper=False
-    ),
     # Table 2: internal
     Attribute("interaction_configured", "interaction", _I, False, "configured"),
     Attribute("interaction_finished", "interaction", _I, False, "finished"),

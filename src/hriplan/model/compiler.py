@@ -252,8 +252,11 @@ def _resolve_component(
     expanded = _expanded(spec, task)
     directive_indices = [i for i, (_, kind, _) in enumerate(expanded) if kind in ("ask", "do")]
     has_farewell = any(act.farewell for act in spec.acts)
-    want_restoration = task.defaults.restoration_point == "first" and bool(directive_indices)
+    mode = task.defaults.restoration_point
     explicit_restoration = any(act.restoration_point for act in spec.acts)
+    # The first act is a restoration point whenever the component has any, so that an event
+    # before the first marked act can go back somewhere.
+    first_restores = explicit_restoration or (mode != "none" and bool(directive_indices))
     counters: dict[str, int] = {}
     acts: list[CommunicativeAct] = []
     hints: list[CommunicativeAct] = []
@@ -280,7 +283,7 @@ def _resolve_component(
                     position=offset + i,
                     kind="option",
                     texts=normalize_texts(option.text, languages),
-                    max_repetitions=1,
+                    max_repetitions=task.defaults.say_max_repetitions,
                     yaml_path=f"{act_path}.answer.options[{option_index}]",
                 )
             )
@@ -289,10 +292,15 @@ def _resolve_component(
         directive = kind in ("ask", "do")
         required = act.answer.required if act.answer is not None else None
         requires_correct = directive and required == "correct"
-        restoration = bool(act.restoration_point)
-        if i == 0 and (want_restoration or explicit_restoration):
+        if act.restoration_point is not None:
+            restoration = act.restoration_point
+        else:
+            restoration = directive and mode == "question"
+        if i == 0 and first_restores:
             restoration = True
-        max_repetitions = act.max_repetitions or (task.defaults.max_repetitions if directive else 1)
+        max_repetitions = act.max_repetitions or (
+            task.defaults.max_repetitions if directive else task.defaults.say_max_repetitions
+        )
         hint_name: str | None = None
         act_name = namer(f"{spec.id}_{act_id}", "act")
         if act.hint is not None and directive:
@@ -387,6 +395,22 @@ def _resolve_component(
 
 # ------------------------------------------------------------------ problem building
 
+EVENT_TYPES: dict[str, str] = {
+    "interrupt": "interrupt_event",
+    "skip": "skip_event",
+    "response_failed": "response_failed_event",
+    "component_failed": "component_failed_event",
+    "max_failed_components": "max_failed_components_event",
+}
+"""The domain type of each kind of event."""
+
+
+def act_type(act: CommunicativeAct) -> str:
+    """The domain type of an act: directive acts and hints have their own types."""
+    if act.kind == "hint":
+        return "hint_act"
+    return "directive_act" if act.requires_response else "com_act"
+
 
 def build_problem(interaction: Interaction, domain: Domain | None = None) -> Problem:
     """The PDDL problem of an interaction: objects, definition facts, initial state, goal."""
@@ -407,16 +431,6 @@ def build_problem(interaction: Interaction, domain: Domain | None = None) -> Pro
     value("current_com_act", (), 0)
     value("failed_components", (), 0)
 
-    for event in interaction.events:
-        if event.kind == "response_failed":
-            fact("response_failed_event", event.name)
-        elif event.kind == "component_failed":
-            fact("component_failed_event", event.name)
-            fact("skips_component", event.name)
-        elif event.kind == "max_failed_components":
-            fact("max_failed_components_event", event.name)
-        elif event.kind == "skip":
-            fact("skips_component", event.name)
     response_failed = next(e for e in interaction.events if e.kind == "response_failed")
 
     for component in interaction.components:
@@ -426,6 +440,7 @@ def build_problem(interaction: Interaction, domain: Domain | None = None) -> Pro
         value("max_failed_responses", (q,), component.max_failed_responses)
         value("number_failed_responses", (q,), 0)
         value("responses_received", (q,), 0)
+        value("first_com_act_position", (q,), component.acts[0].position)
         if component.requires_confirmation:
             fact("requires_confirmation", q)
             fact("confirmation_pending", q)
@@ -444,8 +459,6 @@ def build_problem(interaction: Interaction, domain: Domain | None = None) -> Pro
             value("com_act_position", (a,), act.position)
             value("max_repetitions", (a,), act.max_repetitions)
             value("repetitions", (a,), 0)
-            if act.is_first:
-                fact("is_first_of_component", a)
             if act.is_last:
                 fact("is_last_of_component", a)
             if act.is_farewell:
@@ -474,8 +487,8 @@ def build_problem(interaction: Interaction, domain: Domain | None = None) -> Pro
 
     objects = (
         [TypedName(c.name, ("component",)) for c in interaction.components]
-        + [TypedName(a.name, ("com_act",)) for a in interaction.all_acts()]
-        + [TypedName(e.name, ("event",)) for e in interaction.events]
+        + [TypedName(a.name, (act_type(a),)) for a in interaction.all_acts()]
+        + [TypedName(e.name, (EVENT_TYPES[e.kind],)) for e in interaction.events]
         + [TypedName(b.name, ("behavior",)) for b in interaction.behaviors]
     )
     return Problem(

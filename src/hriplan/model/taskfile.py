@@ -202,11 +202,20 @@ class BehaviorSpec(StrictModel):
 
 
 class Defaults(StrictModel):
-    max_repetitions: Annotated[int, Field(ge=1)] = 3
+    max_repetitions: Annotated[int, Field(ge=1)] = Field(
+        3, description="Times a question (ask/do act) may be said before it fails."
+    )
+    say_max_repetitions: Annotated[int, Field(ge=1)] = Field(
+        5,
+        description="Times a say act may be said: once in the nominal flow, again only after "
+        "an event sends the interaction back to a restoration point before it.",
+    )
     read_options: bool = False
-    restoration_point: Literal["first", "none"] = Field(
-        "first",
-        description="first: an event in a component with a question goes back to its first act.",
+    restoration_point: Literal["question", "first", "none"] = Field(
+        "question",
+        description="question: after an event, ask the interrupted question again (every "
+        "question and the component's first act are restoration points); first: restart the "
+        "component; none: resume where it was.",
     )
     on_fail: str = "ignore"
 
