@@ -2,11 +2,15 @@
 
     .venv/bin/python bench/planners.py [--sets catalogue,ipc,hri] [--planners builtin,enhsp,kairos]
                                        [--timeout 60] [--only SUBSTRING]
+                                       [--planners builtin,cmd --cmd 'ff -o {domain} -f {problem}']
 
 Per problem and planner: status, plan length, time, and the time ratio against the built-in
 planner (peer / builtin: above 1 means the built-in one is faster). Every returned plan is
 checked by hriplan's validator. Metric-FF's times and plan lengths on this machine (from the
 IPC set's README) are printed as a reference column. Writes bench/results/planners.md and .csv.
+
+With ``cmd`` among the planners, ``--cmd`` runs any planner program (Metric-FF, say) through
+``ExternalCommandPlanner``; its time is the whole process plus writing the PDDL files.
 
 Times: builtin is in-process parse + ground + search (the median of 3 runs when a run takes
 under a second); ENHSP and Kairos are conversion + the engine through unified-planning (ENHSP
@@ -151,10 +155,11 @@ def run_builtin(problem: BenchProblem, timeout: float) -> Run:
     return Run(run.status, run.length, run.seconds, run.valid, run.message, text)
 
 
-def run_peer(name: str, problem: BenchProblem, timeout: float) -> Run:
+def run_peer(name: str, problem: BenchProblem, timeout: float, template: str = "") -> Run:
     domain, task = problem.load()
+    planner = get_planner(name, template=template) if name == "cmd" else get_planner(name)
     started = time.perf_counter()
-    result = get_planner(name).solve(domain, task, timeout=timeout)
+    result = planner.solve(domain, task, timeout=timeout)
     elapsed = time.perf_counter() - started - result.stats.times.get("load", 0.0)
     return _run(result, elapsed, domain, task)
 
@@ -190,6 +195,8 @@ def main() -> int:
     parser.add_argument("--planners", default="builtin,enhsp,kairos")
     parser.add_argument("--timeout", type=float, default=60.0)
     parser.add_argument("--only", default="", help="only problems whose name contains this")
+    parser.add_argument("--cmd", default="", help="external planner template for the 'cmd' "
+                        "planner, e.g. 'ff -o {domain} -f {problem}' (add cmd to --planners)")
     parser.add_argument("--output", type=Path, default=RESULTS / "planners")
     args = parser.parse_args()
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
@@ -197,7 +204,9 @@ def main() -> int:
     problems = [p for s in args.sets.split(",") for p in sources[s.strip()]()
                 if args.only in p.name]
     # Import unified-planning once, outside every timing.
-    if any(p != "builtin" for p in planners):
+    if "cmd" in planners and not args.cmd:
+        parser.error("the cmd planner needs --cmd 'TEMPLATE'")
+    if any(p in ("enhsp", "kairos") for p in planners):
         from hriplan.planner.backends.unified import _environment
 
         _environment()
@@ -208,7 +217,7 @@ def main() -> int:
         runs: dict[str, Run] = {}
         for planner in planners:
             runner = run_builtin if planner == "builtin" else (
-                lambda p, t, planner=planner: run_peer(planner, p, t))
+                lambda p, t, planner=planner: run_peer(planner, p, t, args.cmd))
             try:
                 runs[planner] = runner(problem, args.timeout)
             except Exception as error:  # a crash is a result to report, not to hide

@@ -45,7 +45,8 @@ class ExternalCommandPlanner:
     """Runs ``template`` with ``{domain}``, ``{problem}`` (and optionally ``{plan}``) filled in.
 
     The command goes through ``/bin/sh -c`` so pipes and environment variables work; the
-    file paths are shell-quoted. ``keep_files`` leaves the temporary folder in place.
+    file paths are shell-quoted. It runs in the caller's working directory, so relative paths
+    in the template work. ``keep_files`` leaves the temporary folder in place.
     """
 
     def __init__(self, template: str, name: str = "cmd", keep_files: bool = False) -> None:
@@ -99,7 +100,6 @@ class ExternalCommandPlanner:
         try:
             process = subprocess.Popen(
                 ["/bin/sh", "-c", command],
-                cwd=domain_path.parent,
                 stdout=subprocess.PIPE,
                 stderr=subprocess.PIPE,
                 stdin=subprocess.DEVNULL,
