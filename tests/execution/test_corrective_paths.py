@@ -106,9 +106,11 @@ def test_patient_leaves_is_called_back_and_the_question_is_asked_again(
     assert "handle-event-and-go-back" in steps
     calls = [c for c in robot.commands if isinstance(c, RunBehavior) and c.name == "call_patient"]
     assert len(calls) == 1
-    # back to the restoration point: the component's first act is said again
-    intro = [c for c in robot.commands if isinstance(c, Say) and c.act_id == "eat_s1"]
-    assert len(intro) == 2
+    # back to the restoration point: the question is asked again after the call
+    kinds = [(type(c).__name__, getattr(c, "act_id", "") or getattr(c, "name", ""))
+             for c in robot.commands]  # fmt: skip
+    call = kinds.index(("RunBehavior", "call_patient"))
+    assert ("Say", "eat_a1") in kinds[:call] and ("Say", "eat_a1") in kinds[call:]
     assert "person_lost" in _replan_causes(journal)[0]
 
 
