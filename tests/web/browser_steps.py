@@ -103,19 +103,7 @@ def screenshot(page: Any, folder: Path, name: str) -> Path:
     return path
 
 
-def scorer_available() -> bool:
-    """Whether the clinical scorer (``hriplan.clinical.score_session``) exists yet."""
-    import hriplan.clinical
-
-    return hasattr(hriplan.clinical, "score_session")
-
-
 def score_shown(console: Any) -> str:
-    """The total the console shows; skips the rest of a test while no scorer exists."""
-    import pytest
-
-    if not scorer_available():
-        console.wait_for_selector("#score-missing")
-        pytest.skip("hriplan.clinical.score_session is not there yet: no score to check")
+    """The total the console shows (from hriplan.clinical, or the web's stand-in scorer)."""
     console.wait_for_selector("#score-total")
     return (console.text_content("#score-total") or "").split("/")[0].strip()

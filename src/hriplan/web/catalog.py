@@ -400,3 +400,42 @@ def set_field(text: str, path: str, value: str) -> str:
     out = StringIO()
     _round_trip().dump(document, out)
     return out.getvalue()
+
+
+def option_sum_score(
+    task_yaml: str, lang: str, answers: Sequence[tuple[str, str | None]]
+) -> dict[str, Any] | None:
+    """Stand-in while ``hriplan.clinical.score_session`` is missing: for a ``sum`` task
+    with closed items, the points of each item's last answer, the total and its band
+    (all from the task file). ``None`` for any other kind of task."""
+    try:
+        task, _lines = parse_task_text(task_yaml)
+    except HriplanError:
+        return None
+    if task.scoring.method != "sum":
+        return None
+    labels = item_labels(task_yaml, lang)
+    scored = [component for component, label in labels.items() if label.points]
+    last: dict[str, str] = {}
+    for component, value in answers:
+        if value is not None:
+            last[component] = value
+    items: dict[str, float | None] = {}
+    for component in scored:
+        value = last.get(component)
+        items[component] = labels[component].points.get(value) if value is not None else None
+    total = sum(points for points in items.values() if points is not None)
+    band = next(
+        (text_in(b.label, lang) for b in task.scoring.bands if b.min <= total <= b.max), None
+    )
+    maximum = task.scoring.max
+    if maximum is None:
+        maximum = sum(max(labels[c].points.values()) for c in scored)
+    return {
+        "total": int(total) if float(total).is_integer() else total,
+        "max_total": int(maximum) if float(maximum).is_integer() else maximum,
+        "band": band,
+        "complete": all(points is not None for points in items.values()),
+        "items": items,
+        "scored_by": "sum of the task file's option points (web stand-in scorer)",
+    }

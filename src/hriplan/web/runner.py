@@ -20,6 +20,7 @@ from typing import TYPE_CHECKING, Any
 from hriplan.errors import RobotError
 from hriplan.execution.journal import Journal
 from hriplan.robots.base import Command, Percept, RobotBackend, SessionInfo
+from hriplan.web import catalog
 
 if TYPE_CHECKING:
     from hriplan.web.live import LiveSession
@@ -172,6 +173,11 @@ async def run_session(live: LiveSession) -> Outcome:
         live.compiled = prepared.compiled
         drive = await run_realtime(core, backend)
         scores = score(prepared, core.answers)
+        if scores is None:
+            # hriplan.clinical has no scorer yet: sum the option points the task file gives.
+            scores = catalog.option_sum_score(
+                live.task_yaml, live.language, [(a.component, a.value) for a in core.answers]
+            )
         outcome = SessionOutcome(
             session_id=live.session_id,
             task=live.task_name,
@@ -207,6 +213,7 @@ def result_of(outcome: Any, prepared: Any) -> dict[str, Any]:
         "band": _label(scores.get("band")),
         "complete": scores.get("complete"),
         "items": _item_points(scores.get("items")),
+        "scored_by": scores.get("scored_by"),
     }
     return result
 
