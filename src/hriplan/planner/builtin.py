@@ -33,8 +33,11 @@ class BuiltinPlanner:
 
     name = "builtin"
 
-    def __init__(self, *, may_become_true: Iterable[Atom] = ()) -> None:
+    def __init__(
+        self, *, may_become_true: Iterable[Atom] = (), fluent_predicates: Iterable[str] = ()
+    ) -> None:
         self.may_become_true = tuple(may_become_true)
+        self.fluent_predicates = tuple(fluent_predicates)
 
     def solve(self, domain: Domain, problem: Problem, timeout: float | None = None) -> PlanResult:
         with paused_garbage_collector():
@@ -44,7 +47,13 @@ class BuiltinPlanner:
         started = time.monotonic()
         deadline = None if timeout is None else started + timeout
         try:
-            task = ground(domain, problem, may_become_true=self.may_become_true, deadline=deadline)
+            task = ground(
+                domain,
+                problem,
+                may_become_true=self.may_become_true,
+                fluent_predicates=self.fluent_predicates,
+                deadline=deadline,
+            )
         except TimeoutError:
             return self._result(
                 PlanStatus.TIMEOUT,
