@@ -180,3 +180,28 @@ def test_a_listen_ended_without_a_response_counts_as_silence(mini: PreparedTask)
     asked = [c for c in robot.commands if isinstance(c, Say) and c.act_id == "eat_a1"]
     assert len(asked) == 2
     assert "the robot sent no response" in _replan_causes(journal)[0]
+
+
+def test_unconfirmed_answer_is_changed() -> None:
+    from hriplan.execution.session import prepare
+
+    from .conftest import DATA
+
+    prepared = prepare(str(DATA / "mini_confirm.yaml"))
+    robot = ScriptedRobot(
+        answers={
+            "stairs_a1": [answer("unable"), answer("independent")],
+            "stairs:confirm": [answer("no")],
+        }  # fmt: skip
+    )
+    core, drive, journal = _run(prepared, robot)
+    assert drive.finish.outcome == COMPLETED
+    steps = _steps(core)
+    for name in ("offer-confirmation", "receive-confirmation", "offer-response-change",
+                 "receive-changed-response"):  # fmt: skip
+        assert name in steps, name
+    confirm = [c for c in robot.commands if isinstance(c, Say) and c.act_id == "stairs:confirm"]
+    assert confirm[0].text == "You answered: No. Is that right?"
+    values = [(a.value, dict(a.extra).get("changed", False)) for a in core.answers]
+    assert values == [("unable", False), ("independent", True)]
+    assert "answer not confirmed" in _replan_causes(journal)[0]
