@@ -192,7 +192,7 @@ def test_unconfirmed_answer_is_changed() -> None:
         answers={
             "stairs_a1": [answer("unable"), answer("independent")],
             "stairs:confirm": [answer("no")],
-        }  # fmt: skip
+        }
     )
     core, drive, journal = _run(prepared, robot)
     assert drive.finish.outcome == COMPLETED
