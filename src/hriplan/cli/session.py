@@ -99,7 +99,7 @@ def _print_result(outcome: Any, journal_path: Path | None) -> None:
             if key in scores and scores[key] not in (None, ""):
                 table.add_row(key, str(scores[key]))
     else:
-        table.add_row("score", "not available (the scoring module is not installed)")
+        table.add_row("score", "not available (no hriplan.clinical.score_session in this build)")
     if journal_path is not None:
         table.add_row("journal", str(journal_path))
     console.print(table)
