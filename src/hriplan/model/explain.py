@@ -35,7 +35,7 @@ def describe_step(compiled: CompiledTask, step: PlanStep, said: Counter[str], la
         text = f'robot says{again}: "{act.text(lang, repetition)}"'
         if name == "communicate-and-execute-behavior":
             behavior = compiled.behavior(args[2])
-            text += f"  + behaviour {behavior.command}"
+            text += f"  + behaviour {behavior.name}"
         return text
     if name == "receive-response":
         act = compiled.act(args[1])
@@ -52,7 +52,7 @@ def describe_step(compiled: CompiledTask, step: PlanStep, said: Counter[str], la
     if name in ("validate-plausibility-and-hint", "validate-correction-and-hint"):
         hint = compiled.act(args[2])
         said[hint.name] += 1
-        behavior = f"  + behaviour {compiled.behavior(hint.behavior).command}" if hint.behavior else ""
+        behavior = f"  + behaviour {compiled.behavior(hint.behavior).name}" if hint.behavior else ""
         what = "plausible" if "plausibility" in name else "correct"
         return f'  answer not {what}: robot gives a hint: "{hint.text(lang, said[hint.name])}"{behavior}'
     if name == "offer-confirmation":
