@@ -951,7 +951,9 @@ class _Instantiator:
         cost: float = cached[1]
         return _Action(action.name, name_args, pre, effects, cost)
 
-    def _ground_effects(self, rule: Rule, mapping: Mapping_) -> tuple[list[_Effect], float] | object:
+    def _ground_effects(
+        self, rule: Rule, mapping: Mapping_
+    ) -> tuple[list[_Effect], float] | object:
         unconditional = _Effect(None)
         conditional: dict[tuple[object, ...], _Effect] = {}
         cost = 1.0
@@ -1149,7 +1151,9 @@ def _finish(
         goal=tuple(dict.fromkeys(conjunction(c) for c in goal)),
         static_keys=frozenset(ctx.static_atoms),
         static_predicates=ctx.static_predicates,
-        irrelevant_keys=frozenset(fact_keys[i] for i in range(len(fact_keys)) if i not in fact_remap),
+        irrelevant_keys=frozenset(
+            fact_keys[i] for i in range(len(fact_keys)) if i not in fact_remap
+        ),
         irrelevant_fluent_keys=frozenset(
             var_keys[i] for i in range(len(var_keys)) if i not in var_remap
         ),
