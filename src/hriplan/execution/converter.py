@@ -472,18 +472,17 @@ class ScriptConverter:
                         answers.append(record)
                         self.answers.append(record)
             elif isinstance(percept, Failed):
-                if step.name.startswith(
-                    ("handle-event", "communicate", "skip", "switch", "raise", "handle-wrong")
-                ):
+                if step.name.startswith("handle-event") and step.args:
+                    # the behaviour that should restore the interaction did not: the event
+                    # is still there, and the monitor must replan (bounded by the core)
                     behavior_failed = True
                     causes.append(f"{step.name}: robot could not do it ({percept.reason})")
-                    if step.name.startswith("handle-event") and step.args:
-                        # the event is not handled: it is still there
-                        true.add(Atom("detected_event", (step.args[1],)))
-                        false.add(Atom("can_continue"))
-                        true.discard(Atom("can_continue"))
+                    true.add(Atom("detected_event", (step.args[1],)))
+                    false.add(Atom("can_continue"))
+                    true.discard(Atom("can_continue"))
                 else:
-                    ignored.append(f"failed {percept.command_id}: {percept.reason}")
+                    # a gesture, a video, a supervisor call that failed: logged, the flow goes on
+                    ignored.append(f"{step.name}: {percept.reason or 'failed'}")
             elif isinstance(percept, Done):
                 continue
             elif isinstance(percept, PersonLost | DoctorRequested | BatteryLow | StopPressed):

@@ -225,10 +225,11 @@ class SessionCore:
         if sensing.behavior_failed:
             self._behavior_failures += 1
             if self._behavior_failures >= self.limits.max_behavior_failures:
-                return self._stop(f"behaviour failed {self._behavior_failures} times")
+                return self._stop(f"behaviour failed {self._behavior_failures} times in a row")
         differences = self.world.differences(expected, sensed)
         if not differences and not sensing.causes:
             self._stalled = 0
+            self._behavior_failures = 0
             return self._decide(None)
         cause = "; ".join([*sensing.causes, *differences]) or "sensed state differs"
         return self._decide(cause)

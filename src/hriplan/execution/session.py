@@ -270,8 +270,10 @@ class ModelJudge:
     ) -> Judgement:
         model_act = self.compiled.act(act.act)
         raw = self._raw(model_act, percept)
-        previous = {
-            self.compiled.act(r.act).qualified_id: r.value for r in history if r.value is not None
+        previous = {  # earlier usable answers (serial subtraction counts from them)
+            self.compiled.act(r.act).qualified_id: r.value
+            for r in history
+            if r.value is not None and r.plausible
         }
         context = AnswerContext(
             today=self.today,
@@ -281,7 +283,12 @@ class ModelJudge:
             targets=self._targets,
             attempt=1 + sum(1 for r in history if r.act == act.act),
         )
-        verdict = judge_answer(model_act, raw, context)
+        try:
+            verdict = judge_answer(model_act, raw, context)
+        except Exception as error:  # a judging bug must not crash the session
+            return Judgement(
+                raw, False, False, (("detail", f"judge failed: {type(error).__name__}: {error}"),)
+            )
         details: tuple[tuple[str, object], ...] = (("detail", verdict.detail),)
         if isinstance(percept, PoseObserved):
             details += (("wrong_arms", list(percept.wrong_arms)),)
@@ -593,7 +600,11 @@ def run_simulated(
         )
     )
     robot = SimulatedRobot(
-        seed, errors, answers=prepared.answer_spaces, horizon=max(10, prepared.nominal_length // 2)
+        seed,
+        errors,
+        answers=prepared.answer_spaces,
+        horizon=max(10, prepared.nominal_length // 2),
+        behaviors=frozenset(b.command for b in prepared.script.behaviors.values()),
     )
     robot.connect(SessionInfo(session_id=session_id, task=prepared.name, lang=prepared.lang))
     core = new_core(

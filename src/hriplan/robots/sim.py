@@ -163,7 +163,11 @@ REQUIRED_DISTANCE_M = 3.0
 
 
 class SimulatedRobot:
-    """A robot and a patient in virtual time (implements ``VirtualRobot``)."""
+    """A robot and a patient in virtual time (implements ``VirtualRobot``).
+
+    It can run the standard behaviours (``KNOWN_BEHAVIORS``) and those in
+    ``behaviors`` (the task's own); any other name gets ``Failed``.
+    """
 
     name = "sim"
 
@@ -174,11 +178,13 @@ class SimulatedRobot:
         *,
         answers: Mapping[str, AnswerSpace] | None = None,
         horizon: int = 60,
+        behaviors: frozenset[str] | None = None,
     ) -> None:
         self.seed = seed
         self.errors = errors or ErrorModel()
         self.answers = dict(answers or {})
         self.horizon = max(1, horizon)
+        self.behaviors = KNOWN_BEHAVIORS | (behaviors or frozenset())
         self._rng = random.Random(seed)
         self._clock = 0.0
         self._commands = 0
@@ -267,7 +273,7 @@ class SimulatedRobot:
         return Failed(command_id=command.id, reason=f"sim: unsupported command {command.kind}")
 
     def _behavior(self, command: RunBehavior) -> Percept:
-        if command.name not in KNOWN_BEHAVIORS:
+        if command.name not in self.behaviors:
             self._advance(0.1)
             return Failed(command_id=command.id, reason=f"unknown behaviour {command.name!r}")
         if command.name == "call_patient":
