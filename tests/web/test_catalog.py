@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import pytest
 
+pytest.importorskip("sqlalchemy")
+
 from hriplan.errors import TaskFileError
 from hriplan.web import catalog
 
