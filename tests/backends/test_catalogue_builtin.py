@@ -6,7 +6,6 @@ import pytest
 from conftest import load_entry
 
 from catalogue import CatalogueEntry, load_catalogue
-from hriplan.errors import UnsupportedFeatureError
 from hriplan.planner.api import PlanStatus
 from hriplan.planner.backends import get_planner, validate_with_unified_planning
 from hriplan.planner.validate import validate_plan
@@ -37,10 +36,6 @@ def test_builtin_matches_the_manifest(entry: CatalogueEntry) -> None:
     assert result.plan is not None
     report = validate_plan(domain, problem, result.plan)
     assert report.valid, str(report)
-    if "either" in entry.features:  # unified-planning has no union types
-        with pytest.raises(UnsupportedFeatureError):
-            validate_with_unified_planning(domain, problem, result.plan)
-    else:
-        assert validate_with_unified_planning(domain, problem, result.plan)
+    assert validate_with_unified_planning(domain, problem, result.plan)
     if entry.shortest_plan_length is not None:
         assert len(result.plan) >= entry.shortest_plan_length

@@ -8,7 +8,7 @@ import pytest
 from conftest import load_entry
 
 from catalogue import CatalogueEntry, load_catalogue
-from hriplan.errors import PlanningError, UnsupportedFeatureError
+from hriplan.errors import HriplanError, PlanningError
 from hriplan.pddl import parse_domain, parse_problem
 from hriplan.planner.api import Planner, PlanStatus, PlanStep
 from hriplan.planner.backends import (
@@ -32,22 +32,15 @@ def _ids(entries: list[CatalogueEntry]) -> list[str]:
 @pytest.mark.parametrize("entry", CATALOGUE, ids=_ids(CATALOGUE))
 def test_every_catalogue_problem_converts(entry: CatalogueEntry) -> None:
     domain, problem = load_entry(entry)
-    if "either" in entry.features:
-        with pytest.raises(UnsupportedFeatureError, match="either"):
-            to_unified_planning(domain, problem)
-        return
     converted = to_unified_planning(domain, problem)
     assert set(converted.actions) == {action.name for action in domain.actions}
+    assert set(converted.action_names.values()) == set(converted.actions)
     assert len(converted.problem.goals) == 1
 
 
 def _check_solution(planner: Planner, entry: CatalogueEntry, timeout: float) -> None:
     domain, problem = load_entry(entry)
     result = planner.solve(domain, problem, timeout=timeout)
-    if "either" in entry.features:  # unified-planning has no union types
-        assert result.status is PlanStatus.UNSUPPORTED
-        assert "either" in result.message
-        return
     if not entry.solvable:
         assert result.status is PlanStatus.UNSOLVABLE, result.message
         assert result.plan is None
@@ -148,16 +141,47 @@ def test_enhsp_without_java_is_unsupported(monkeypatch: pytest.MonkeyPatch) -> N
     assert "java" in result.message
 
 
-def test_either_parameters_are_unsupported_not_mistranslated() -> None:
-    domain = parse_domain(
-        """(define (domain d) (:requirements :typing) (:types a b)
-             (:predicates (p ?x - (either a b)))
-             (:action mark :parameters (?x - (either a b)) :precondition (and) :effect (p ?x)))"""
-    )
+EITHER_DOMAIN = """(define (domain d) (:requirements :typing :universal-preconditions)
+  (:types a b c)
+  (:predicates (p ?x - (either a b)) (q ?x - (either a b)) (done))
+  (:action mark :parameters (?x - (either a b)) :precondition (not (p ?x)) :effect (p ?x))
+  (:action finish :parameters ()
+     :precondition (forall (?x - (either a b)) (p ?x))
+     :effect (and (done) (forall (?y - (either a b)) (q ?y)))))"""
+
+
+def test_either_parameters_become_one_up_action_per_type() -> None:
+    domain = parse_domain(EITHER_DOMAIN)
     problem = parse_problem(
-        "(define (problem q) (:domain d) (:objects x - a) (:init) (:goal (p x)))", domain
+        "(define (problem q) (:domain d) (:objects x - a y - b z - c) (:init)"
+        " (:goal (and (done) (q x) (q y))))", domain
     )
-    result = get_planner("enhsp").solve(domain, problem)
+    converted = to_unified_planning(domain, problem)
+    assert len(converted.actions["mark"]) == 2
+    assert {converted.action_names[a.name] for a in converted.actions["mark"]} == {"mark"}
+    result = get_planner("kairos").solve(domain, problem, timeout=30)
+    assert result.status is PlanStatus.SOLVED, result.message
+    assert result.plan is not None
+    assert sorted(str(step) for step in result.plan) == ["(finish)", "(mark x)", "(mark y)"]
+    assert validate_with_unified_planning(domain, problem, result.plan)
+    # z is of type c: marking it is not an action of this domain
+    assert not validate_with_unified_planning(
+        domain, problem, (PlanStep("mark", ("z",)), *result.plan)
+    )
+    too_early = (PlanStep("mark", ("x",)), PlanStep("finish"))
+    assert not validate_with_unified_planning(domain, problem, too_early)
+
+
+def test_an_either_typed_object_is_unsupported() -> None:
+    domain = parse_domain(EITHER_DOMAIN)
+    try:
+        problem = parse_problem(
+            "(define (problem q) (:domain d) (:objects x - (either a b)) (:init)"
+            " (:goal (done)))", domain
+        )
+    except HriplanError:
+        pytest.skip("the parser refuses (either …) objects itself")
+    result = get_planner("kairos").solve(domain, problem)
     assert result.status is PlanStatus.UNSUPPORTED
     assert "either" in result.message
 

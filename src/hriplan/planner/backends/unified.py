@@ -1,15 +1,19 @@
 """Peer planners through unified-planning (ENHSP, Kairos) and UP's independent plan validator.
 
 Our lifted model is converted straight into unified-planning objects (UP's own PDDL reader
-takes 0.1–10 s a file). The conversion is faithful to PDDL 2.1 semantics, with these limits,
-reported as ``UnsupportedFeatureError``: ``(either …)`` types on action parameters and
-quantified variables, and a type with several parents. ``scale-up``/``scale-down`` become
-assignments ``f := f * v`` / ``f := f / v``; ``(total-time)`` in a metric is dropped.
+takes 0.1–10 s a file). The conversion is faithful to PDDL 2.1 semantics. UP has no union
+types: an action with ``(either …)`` parameters becomes one UP action per choice of types
+(mapped back to ours), an ``(either …)`` quantifier a disjunction or conjunction over the
+types, a predicate's ``(either …)`` parameter is widened to ``object``. Reported as
+``UnsupportedFeatureError``: an object of an ``(either …)`` type, a type with several
+parents. ``scale-up``/``scale-down`` become assignments ``f := f * v`` / ``f := f / v``;
+``(total-time)`` in a metric is dropped.
 """
 
 from __future__ import annotations
 
 import importlib
+import itertools
 import shutil
 import time
 from collections import OrderedDict
@@ -22,6 +26,7 @@ from typing import Any
 from hriplan.errors import UnsupportedFeatureError
 from hriplan.pddl.model import (
     OBJECT_TYPE,
+    Action,
     And,
     AndEffect,
     Atom,
@@ -47,6 +52,7 @@ from hriplan.pddl.model import (
     Problem,
     TypedName,
 )
+from hriplan.pddl.typing_index import TypeHierarchy
 from hriplan.planner.api import Plan, PlanResult, PlanStats, PlanStatus, PlanStep
 
 __all__ = [
@@ -102,11 +108,17 @@ def _register(engine_name: str, env: Any) -> None:
 
 @dataclass(frozen=True)
 class ConvertedTask:
-    """A UP problem built from our model, and the UP objects by our names."""
+    """A UP problem built from our model, and the UP objects by our names.
+
+    ``actions`` maps each of our action names to its UP actions: one, or one per choice of
+    types when parameters are typed ``(either …)`` (UP has no union types).
+    ``action_names`` maps every UP action name back to ours.
+    """
 
     problem: Any
-    actions: Mapping[str, Any]
+    actions: Mapping[str, tuple[Any, ...]]
     objects: Mapping[str, Any]
+    action_names: Mapping[str, str]
 
 
 class _Converter:
@@ -124,17 +136,43 @@ class _Converter:
         self.types: dict[str, Any] = {}
         self.fluents: dict[str, Any] = {}
         self.objects: dict[str, Any] = {}
+        self.hierarchy = TypeHierarchy(domain.types)
         self.object_needed = self._object_type_needed()
 
     # ------------------------------------------------------------------ types
     def _type(self, types: tuple[str, ...], where: str) -> Any:
         if len(types) != 1:
             raise UnsupportedFeatureError(
-                f"(either {' '.join(types)}) is not supported by the unified-planning back end",
+                f"an object of type (either {' '.join(types)}) cannot be expressed in "
+                "unified-planning",
                 context=where,
-                hint="use the built-in planner, or introduce a common supertype",
+                hint="use the built-in planner, or give the object a single type",
             )
         return self._named_type(types[0])
+
+    def _alternatives(self, types: tuple[str, ...]) -> tuple[str, ...]:
+        """The types of ``(either …)`` without those already covered by a supertype listed
+        beside them, so that no object is counted twice."""
+        if len(types) == 1:
+            return types
+        return tuple(
+            name for name in dict.fromkeys(types)
+            if not any(other != name and other in self.hierarchy.ancestors(name)
+                       for other in types)
+        )
+
+    def _typed_choices(
+        self, variables: Sequence[TypedName]
+    ) -> list[tuple[tuple[TypedName, ...], str]]:
+        """Every way of giving each variable one type, with a name suffix for the choice."""
+        options = [[TypedName(v.name, (t,)) for t in self._alternatives(v.types)]
+                   for v in variables]
+        choices = []
+        for combination in itertools.product(*options):
+            split = any(len(v.types) > 1 for v in variables)
+            suffix = "--" + "-".join(c.types[0] for c in combination) if split else ""
+            choices.append((tuple(combination), suffix))
+        return choices
 
     def _named_type(self, name: str) -> Any:
         known = self.types.get(name)
@@ -196,11 +234,17 @@ class _Converter:
                             self.env)
             self.objects[declared.name] = obj
             problem.add_object(obj)
-        actions: dict[str, Any] = {}
+        actions: dict[str, tuple[Any, ...]] = {}
+        action_names: dict[str, str] = {}
         for action in self.domain.actions:
-            converted = self._action(action)
-            actions[action.name] = converted
-            problem.add_action(converted)
+            variants = tuple(
+                self._action(action, parameters, action.name + suffix)
+                for parameters, suffix in self._typed_choices(action.parameters)
+            )
+            actions[action.name] = variants
+            for variant in variants:
+                action_names[variant.name] = action.name
+                problem.add_action(variant)
         for atom in self.task.init_atoms:
             problem.set_initial_value(self._atom(atom, {}), True)
         for init in self.task.init_numeric:
@@ -216,7 +260,7 @@ class _Converter:
                 problem.add_quality_metric(up.metrics.MinimizeExpressionOnFinalState(expression))
             else:
                 problem.add_quality_metric(up.metrics.MaximizeExpressionOnFinalState(expression))
-        return ConvertedTask(problem, actions, dict(self.objects))
+        return ConvertedTask(problem, actions, dict(self.objects), action_names)
 
     def _signature(self, parameters: Sequence[TypedName]) -> OrderedDict[str, Any]:
         signature: OrderedDict[str, Any] = OrderedDict()
@@ -227,25 +271,28 @@ class _Converter:
             signature[f"p{index}_{parameter.name.lstrip('?')}"] = self._named_type(types[0])
         return signature
 
-    def _action(self, action: Any) -> Any:
-        parameters = OrderedDict(
+    def _action(self, action: Action, parameters: Sequence[TypedName], name: str) -> Any:
+        signature = OrderedDict(
             (p.name.lstrip("?"), self._type(p.types, f"action {action.name}, parameter {p.name}"))
-            for p in action.parameters
+            for p in parameters
         )
-        converted = self.up.InstantaneousAction(action.name, parameters, self.env)
-        scope = {p.name: converted.parameter(p.name.lstrip("?")) for p in action.parameters}
+        converted = self.up.InstantaneousAction(name, signature, self.env)
+        scope = {p.name: converted.parameter(p.name.lstrip("?")) for p in parameters}
         converted.add_precondition(self._condition(action.precondition, scope))
         for forall, condition, effect in _flatten(action.effect, (), ()):
-            variables = {}
-            inner = dict(scope)
-            for var in forall:
-                up_var = self.up.Variable(
-                    var.name.lstrip("?"), self._type(var.types, f"action {action.name}"), self.env
-                )
-                variables[var.name] = up_var
-                inner[var.name] = up_var
-            guard = self.em.And(*(self._condition(c, inner) for c in condition))
-            self._add_effect(converted, effect, guard, inner, tuple(variables.values()))
+            # an (either …) forall variable: one effect per type, each object gets it once
+            for variables_typed, _ in self._typed_choices(forall):
+                inner = dict(scope)
+                variables = []
+                for var in variables_typed:
+                    up_var = self.up.Variable(
+                        var.name.lstrip("?"), self._type(var.types, f"action {action.name}"),
+                        self.env,
+                    )
+                    variables.append(up_var)
+                    inner[var.name] = up_var
+                guard = self.em.And(*(self._condition(c, inner) for c in condition))
+                self._add_effect(converted, effect, guard, inner, tuple(variables))
         return converted
 
     def _add_effect(
@@ -315,19 +362,26 @@ class _Converter:
                 self._condition(condition.consequent, scope),
             )
         if isinstance(condition, Exists | Forall):
-            inner = dict(scope)
-            variables = []
-            for var in condition.variables:
-                up_var = self.up.Variable(
-                    var.name.lstrip("?"), self._type(var.types, f"quantifier over {var.name}"),
-                    self.env,
-                )
-                inner[var.name] = up_var
-                variables.append(up_var)
-            body = self._condition(condition.body, inner)
-            if isinstance(condition, Exists):
-                return em.Exists(body, *variables)
-            return em.Forall(body, *variables)
+            # (either …) variables: a disjunction (exists) or conjunction (forall) over types
+            parts = []
+            for variables_typed, _ in self._typed_choices(condition.variables):
+                inner = dict(scope)
+                variables = []
+                for var in variables_typed:
+                    up_var = self.up.Variable(
+                        var.name.lstrip("?"),
+                        self._type(var.types, f"quantifier over {var.name}"), self.env,
+                    )
+                    inner[var.name] = up_var
+                    variables.append(up_var)
+                body = self._condition(condition.body, inner)
+                if isinstance(condition, Exists):
+                    parts.append(em.Exists(body, *variables))
+                else:
+                    parts.append(em.Forall(body, *variables))
+            if len(parts) == 1:
+                return parts[0]
+            return em.Or(*parts) if isinstance(condition, Exists) else em.And(*parts)
         if isinstance(condition, Comparison):
             left = self._expression(condition.left, scope)
             right = self._expression(condition.right, scope)
@@ -377,11 +431,12 @@ _STATUS_NAMES = {
 }
 
 
-def _plan_steps(up_plan: Any) -> Plan:
+def _plan_steps(up_plan: Any, action_names: Mapping[str, str]) -> Plan:
     steps = []
     for instance in up_plan.actions:
         args = tuple(str(p.object().name) for p in instance.actual_parameters)
-        steps.append(PlanStep(instance.action.name.lower(), args))
+        name = instance.action.name
+        steps.append(PlanStep(action_names.get(name, name).lower(), args))
     return tuple(steps)
 
 
@@ -452,7 +507,8 @@ class UnifiedPlanningPlanner:
         )
         status_name = up_result.status.name
         status = _STATUS_NAMES.get(status_name, PlanStatus.ERROR)
-        plan = _plan_steps(up_result.plan) if up_result.plan is not None else None
+        plan = (_plan_steps(up_result.plan, converted.action_names)
+                if up_result.plan is not None else None)
         if status is PlanStatus.SOLVED and plan is None:
             status = PlanStatus.ERROR
         message = "" if status is not PlanStatus.ERROR else self._explain(status_name, up_result)
@@ -508,19 +564,20 @@ def validate_with_unified_planning(domain: Domain, problem: Problem, plan: Plan)
 
     instances = []
     for step in plan:
-        action = converted.actions.get(step.name.lower())
-        if action is None or len(action.parameters) != len(step.args):
-            return False
+        variants = converted.actions.get(step.name.lower(), ())
         try:
             args = [converted.objects[arg.lower()] for arg in step.args]
         except KeyError:
             return False
-        if any(
-            not param.type.is_compatible(obj.type)
-            for obj, param in zip(args, action.parameters, strict=True)
-        ):
+        matching = [
+            action for action in variants
+            if len(action.parameters) == len(args)
+            and all(param.type.is_compatible(obj.type)
+                    for obj, param in zip(args, action.parameters, strict=True))
+        ]
+        if not matching:
             return False
-        instances.append(ActionInstance(action, args))
+        instances.append(ActionInstance(matching[0], args))
     up_plan = SequentialPlan(instances, environment=_environment())
     validator = SequentialPlanValidator(environment=_environment())
     # UP's simulator refuses "undefined initial numeric" kinds wholesale; a plan that reads
