@@ -141,7 +141,8 @@ def test_enhsp_without_java_is_unsupported(monkeypatch: pytest.MonkeyPatch) -> N
     assert "java" in result.message
 
 
-EITHER_DOMAIN = """(define (domain d) (:requirements :typing :universal-preconditions)
+EITHER_DOMAIN = """(define (domain d)
+  (:requirements :typing :negative-preconditions :universal-preconditions :conditional-effects)
   (:types a b c)
   (:predicates (p ?x - (either a b)) (q ?x - (either a b)) (done))
   (:action mark :parameters (?x - (either a b)) :precondition (not (p ?x)) :effect (p ?x))
