@@ -89,23 +89,30 @@ class PlanRepair:
         self.world = world
         self.max_depth = max_depth
         self.max_nodes = max_nodes
-        self._indexes: dict[Plan, _StartIndex] = {}
+        self._indexes: dict[int, tuple[Plan, list[GroundAction], _StartIndex]] = {}
 
-    def _index_of(self, plan: Plan, ground_plan: Sequence[GroundAction]) -> _StartIndex:
-        cached = self._indexes.get(plan)
-        if cached is None:
-            if len(self._indexes) >= 64:
-                self._indexes.clear()
-            cached = self._indexes[plan] = _StartIndex(ground_plan)
-        return cached
-
-    def repair(self, state: State, plan: Plan) -> Plan | None:
-        task = self.world.task
+    def _prepared(self, plan: Plan) -> tuple[list[GroundAction], _StartIndex] | None:
+        """The plan's ground actions and start index, cached by plan identity (the plan
+        object is kept in the cache, so its id cannot be reused while cached)."""
+        cached = self._indexes.get(id(plan))
+        if cached is not None and cached[0] is plan:
+            return cached[1], cached[2]
         actions = [self.world.action(step) for step in plan]
         if not plan or any(action is None for action in actions):
             return None
         ground_plan = [a for a in actions if a is not None]
-        index = self._index_of(plan, ground_plan)
+        if len(self._indexes) >= 64:
+            self._indexes.clear()
+        index = _StartIndex(ground_plan)
+        self._indexes[id(plan)] = (plan, ground_plan, index)
+        return ground_plan, index
+
+    def repair(self, state: State, plan: Plan) -> Plan | None:
+        task = self.world.task
+        prepared = self._prepared(plan)
+        if prepared is None:
+            return None
+        ground_plan, index = prepared
         frontier: list[tuple[State, tuple[int, ...]]] = [(state, ())]
         seen = {state}
         nodes = 0
