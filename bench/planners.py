@@ -14,8 +14,8 @@ With ``cmd`` among the planners, ``--cmd`` runs any planner program (Metric-FF, 
 
 Times: builtin is in-process parse + ground + search (the median of 3 runs when a run takes
 under a second); ENHSP and Kairos are conversion + the engine through unified-planning (ENHSP
-includes its JVM start; the one-time import of unified-planning is excluded). For HRI tasks
-"parse" is the task compilation (YAML -> PDDL problem) plus parsing the general domain.
+includes its JVM start; the one-time import of unified-planning is excluded). HRI tasks are
+compiled once, untimed (bench/scaling.py times compilation), and planned from their PDDL.
 """
 
 from __future__ import annotations
@@ -112,23 +112,31 @@ def ipc_problems() -> Iterator[BenchProblem]:
 
 
 def hri_problems() -> Iterator[BenchProblem]:
+    """The shipped HRI tasks, compiled once (untimed) and then planned from their PDDL text,
+    so that the timed part is parse + ground + search like for the other sets."""
     try:
         from hriplan.model import compile_task
     except ImportError:
         print("skipping the HRI tasks: hriplan.model.compile_task is missing", file=sys.stderr)
         return
+    from hriplan.pddl import parse_domain, parse_problem
+    from hriplan.pddl.writer import write_domain, write_problem
+
     reference = {"barthel": "0.08 s (paper)", "mmse": "0.18 s (paper)",
                  "getupgo": "0.01 s (paper)", "rehab": "0.01 s (paper)"}
     for task in HRI_TASKS:
         try:
-            compile_task(task)
+            compiled = compile_task(task)
         except Exception as error:  # a task not shipped yet
             print(f"skipping HRI task {task}: {error}".splitlines()[0], file=sys.stderr)
             continue
+        domain_text = write_domain(compiled.domain)
+        problem_text = write_problem(compiled.problem)
 
-        def load(task: str = task) -> tuple[Domain, Problem]:
-            compiled = compile_task(task)
-            return compiled.domain, compiled.problem
+        def load(domain_text: str = domain_text, problem_text: str = problem_text,
+                 task: str = task) -> tuple[Domain, Problem]:
+            domain = parse_domain(domain_text, file="hri.pddl")
+            return domain, parse_problem(problem_text, domain, file=f"{task}.pddl")
 
         yield BenchProblem("hri", task, load, reference=reference.get(task, ""),
                            expected_solvable=True)
@@ -253,6 +261,7 @@ def main() -> int:
         "1 s. ENHSP, Kairos: model conversion + engine via unified-planning (ENHSP includes",
         "starting its JVM, about 0.5 s). Metric-FF reference: whole process, from the IPC",
         "set's README (IPC rows) or the paper's Table 4 (HRI rows; different machine).",
+        "HRI rows: the task is compiled once, untimed; the timed part parses its PDDL.",
         "Every returned plan was checked by hriplan's validator (an invalid one is flagged).",
         "Ratios compare runs that ended the same way (both solved or both unsolvable).",
         "",
