@@ -70,7 +70,7 @@
     (max_failed_responses ?q - component)
     (com_act_position ?l - com_act)
     (max_repetitions ?l - com_act)
-    (first_com_act_position ?q - component)                             ; (ext)
+    (component_step ?q - component)                                     ; (ext) to the next
     ; internal
     (current_component)
     (current_com_act)
@@ -266,7 +266,7 @@
     :effect
     (and
       (component_finished ?q)
-      (increase (current_component) 1)
+      (increase (current_component) (component_step ?q))
       (assign (current_com_act) 0)))
 
   (:action finish-interaction-ok
@@ -453,10 +453,12 @@
       (not (waiting_for_confirmation))
       (not (response_change_required))
       (not (waiting_for_response_change))
-      (increase (current_component) 1)
+      (increase (current_component) (component_step ?q))
       (assign (current_com_act) 0)))
 
-  ; Instead of skipping a component that has an alternative, go on with the alternative.
+  ; Instead of skipping a component that has an alternative, go on with the alternative. An
+  ; alternative sits half-way between its original and the next component (position p + 0.5,
+  ; component_step 0.5), so that finishing or skipping it goes on with the next component.
   (:action switch-to-alternative-component
     :parameters (?q - component ?a - component ?e - skip_event ?b - behavior)
     :precondition
@@ -477,7 +479,8 @@
       (not (waiting_for_confirmation))
       (not (response_change_required))
       (not (waiting_for_response_change))
-      (assign (current_com_act) (first_com_act_position ?a))))
+      (assign (current_component) (component_position ?a))
+      (assign (current_com_act) 0)))
 
   ; Too many failed components: run the event's behaviour and end the interaction.
   (:action raise-max-component-failed-event

@@ -56,7 +56,7 @@ ATTRIBUTES: Final[tuple[Attribute, ...]] = (
     Attribute("com_act_position", "com_act", _D, True, "position of the act in its component"),
     Attribute("max_repetitions", "com_act", _D, True, "times the act may be said"),
     Attribute(
-        "first_com_act_position", "component", _D, True, "position of its first act",
+        "component_step", "component", _D, True, "position increment to the next component",
         in_paper=False,
     ),
     Attribute("is_last_of_component", "com_act", _D, False, "last act of its component"),

@@ -180,11 +180,10 @@ def resolve_interaction(task: TaskFile, domain: Domain | None = None) -> Interac
     for index, spec in enumerate(task.components):
         path = f"components[{index}]"
         offset = 0
+        position: float
         if spec.alternative_for is not None:
-            original = specs_by_id[spec.alternative_for]
-            position = positions[spec.alternative_for]
-            # Its acts come after the original's, with a gap the act pointer never crosses.
-            offset = len(_expanded(original, task)) + 1
+            # Half-way to the next component: it is never current unless switched to.
+            position = positions[spec.alternative_for] + 0.5
         else:
             position = positions[spec.id]
         component, hints = _resolve_component(
@@ -240,7 +239,7 @@ def _resolve_component(
     path: str,
     task: TaskFile,
     component_names: Mapping[str, str],
-    position: int,
+    position: float,
     offset: int,
     alternative: str | None,
     namer: _Namer,
@@ -440,7 +439,7 @@ def build_problem(interaction: Interaction, domain: Domain | None = None) -> Pro
         value("max_failed_responses", (q,), component.max_failed_responses)
         value("number_failed_responses", (q,), 0)
         value("responses_received", (q,), 0)
-        value("first_com_act_position", (q,), component.acts[0].position)
+        value("component_step", (q,), 0.5 if component.alternative_for else 1)
         if component.requires_confirmation:
             fact("requires_confirmation", q)
             fact("confirmation_pending", q)

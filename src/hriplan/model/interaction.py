@@ -88,7 +88,8 @@ class Component:
 
     name: str
     id: str
-    position: int
+    position: float
+    """Index in the interaction; an alternative sits at its original's + 0.5."""
     acts: tuple[CommunicativeAct, ...]
     responses_required: int
     max_failed_responses: int
@@ -124,7 +125,7 @@ class Interaction:
     title: Mapping[str, tuple[str, ...]]
     languages: tuple[str, ...]
     components: tuple[Component, ...]
-    """Nominal components in order, then alternatives (which share their original's position)."""
+    """Nominal components in order, then alternatives."""
     hint_acts: tuple[CommunicativeAct, ...]
     events: tuple[Event, ...]
     behaviors: tuple[Behavior, ...]

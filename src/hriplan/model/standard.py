@@ -8,7 +8,7 @@ from hriplan.model.taskfile import BehaviorSpec, EventSpec
 
 RESPONSE_FAILED: Final = "response_failed"
 COMPONENT_FAILED: Final = "component_failure"
-MAX_FAILED_COMPONENTS: Final = "max_failed_components"
+MAX_FAILED_COMPONENTS: Final = "too_many_failed"
 SKIP_REQUESTED: Final = "skip_requested"
 
 STANDARD_EVENTS: Final[dict[str, EventSpec]] = {
