@@ -66,8 +66,10 @@ def test_editor_error_next_to_field_then_fixed_task_plays(
     assert row_text is not None and "tpye: option" in row_text
     # The form shows the same message beside the nearest field of that answer.
     console.wait_for_selector(".form-issue")
-    form_row = console.locator(".form-issue").first.locator("xpath=ancestor::tr")
-    assert (form_row.locator("td.path").text_content() or "").startswith(
+    form_row = console.locator(".form-issue").first.locator(
+        "xpath=ancestor::div[contains(@class, 'form-row')]"
+    )
+    assert (form_row.locator("label.path").text_content() or "").startswith(
         "components[1].acts[0].answer"
     )
     steps.screenshot(console, tmp_path / "screens", "editor-error")

@@ -148,45 +148,43 @@
   }
 
   function renderForm() {
-    const table = $("form-fields");
-    table.textContent = "";
+    const box = $("form-fields");
+    box.textContent = "";
     const byField = {};
     lastIssues.forEach(function (issue) {
       const index = fieldOfIssue(issue);
       (byField[index] = byField[index] || []).push(issue);
     });
-    (byField[-1] || []).forEach(function (issue) {
-      const row = document.createElement("tr");
-      const cell = document.createElement("td");
-      cell.colSpan = 3;
-      cell.className = "field-issue form-issue";
-      cell.textContent = (issue.yaml_path ? issue.yaml_path + ": " : "") + issue.message;
-      row.appendChild(cell);
-      table.appendChild(row);
-    });
+    function messages(list) {
+      const holder = document.createElement("div");
+      (list || []).forEach(function (issue) {
+        const div = document.createElement("div");
+        div.className = "field-issue form-issue";
+        div.dataset.path = issue.yaml_path || "";
+        div.textContent = "↑ " + (issue.yaml_path ? issue.yaml_path + ": " : "") + issue.message;
+        holder.appendChild(div);
+      });
+      return holder;
+    }
+    box.appendChild(messages(byField[-1]));
     fields.forEach(function (field, index) {
-      const row = document.createElement("tr");
-      const label = document.createElement("td");
+      const row = document.createElement("div");
+      row.className = "form-row";
+      const label = document.createElement("label");
       label.className = "path";
-      label.textContent = field.path;
-      const cell = document.createElement("td");
+      label.textContent = field.path + (field.line ? "  (line " + field.line + ")" : "");
       const input = document.createElement("input");
       input.type = field.numeric ? "number" : "text";
       input.value = field.value;
       input.dataset.path = field.path;
       input.className = "form-input";
+      input.id = "field-" + index;
+      label.htmlFor = input.id;
       input.addEventListener("change", function () { setField(field.path, input.value); });
-      cell.appendChild(input);
-      const messages = document.createElement("td");
-      (byField[index] || []).forEach(function (issue) {
-        const div = document.createElement("div");
-        div.className = "field-issue form-issue";
-        div.dataset.path = issue.yaml_path || "";
-        div.textContent = "← " + (issue.yaml_path ? issue.yaml_path + ": " : "") + issue.message;
-        messages.appendChild(div);
-      });
-      row.appendChild(label); row.appendChild(cell); row.appendChild(messages);
-      table.appendChild(row);
+      row.appendChild(label);
+      row.appendChild(input);
+      row.appendChild(messages(byField[index]));
+      box.appendChild(row);
     });
   }
 

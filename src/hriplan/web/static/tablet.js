@@ -125,6 +125,7 @@
     openForm.hidden = closed || command.expect !== "answer";
     if (command.expect === "stage" || command.expect === "pose") renderObservation(command);
     if (!openForm.hidden) { openInput.value = ""; openInput.focus(); }
+    listening.textContent = openForm.hidden ? ui.listening_closed : ui.listening;
     listening.hidden = false;
     setState(ui.your_turn);
     if (earlyAnswer !== null) {
