@@ -192,3 +192,27 @@ def test_killed_server_keeps_every_answer_and_shows_the_session_interrupted(
         restarted.wait(timeout=20)
     # No patient data in the server's logs (requests, warnings, tracebacks).
     assert PATIENT not in log.read_text()
+
+
+def test_first_start_prints_a_one_time_setup_link(tmp_path: Path) -> None:
+    port = free_port()
+    log = tmp_path / "first.log"
+    process = _serve(tmp_path / "fresh", port, log)
+    try:
+        match = re.search(r"(http://127\.0\.0\.1:\d+/setup\?token=\S+)", log.read_text())
+        assert match, log.read_text()
+        client = httpx.Client(follow_redirects=False, timeout=30)
+        page = client.get(match.group(1))
+        assert page.status_code == 200 and "first clinician account" in page.text
+        token = match.group(1).split("token=", 1)[1]
+        created = client.post(
+            f"http://127.0.0.1:{port}/setup",
+            data={"token": token, "username": "first", "password": "first password",
+                  "csrf_token": _csrf(page.text)},
+        )
+        assert created.status_code == 303 and created.headers["location"] == "/console"
+        assert client.get(match.group(1)).status_code == 410  # the link worked once
+        assert "Clinician console: http://127.0.0.1" in log.read_text()
+    finally:
+        process.terminate()
+        process.wait(timeout=20)
