@@ -75,6 +75,8 @@ def run_virtual(core: SessionCore, robot: VirtualRobot) -> DriveResult:
             if position == 0:
                 clock.dispatching()
             percepts.extend(robot.perform(command))
+            if position == 0:
+                core.idle()  # the robot is busy: prepare ahead (not on the response path)
         if decision.commands:
             clock.percept_arrived()
         decision = core.advance(percepts)
@@ -110,6 +112,8 @@ async def run_realtime(
             if position == 0:
                 clock.dispatching()
             failure = await _send_with_retries(backend, command, send_retries, retry_delay_s)
+            if failure is None and position == 0:
+                core.idle()  # the robot is busy: prepare ahead (not on the response path)
             if failure is None:
                 failure = await _await_terminal(backend, command, percepts, grace_s)
             if failure is not None:

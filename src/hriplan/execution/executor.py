@@ -234,6 +234,11 @@ class SessionCore:
         cause = "; ".join([*sensing.causes, *differences]) or "sensed state differs"
         return self._decide(cause)
 
+    def idle(self) -> None:
+        """Work that can wait until the robot is busy (called by the drivers after a command
+        is sent): get the current plan ready for a fast repair."""
+        self.replanner.warm(self.plan)
+
     def abort(self, reason: str) -> Finish:
         """Stop now (robot unresponsive, disconnected, operator stop): a safe stop."""
         if self.finish is not None:

@@ -210,6 +210,12 @@ class Replanner:
     def name(self) -> str:
         return str(getattr(self.planner, "name", type(self.planner).__name__))
 
+    def warm(self, plan: Plan) -> None:
+        """Build what repairing ``plan`` needs, ahead of time (drivers call this while the
+        robot is busy, so a later repair does not pay for it)."""
+        if self._repair is not None and plan:
+            self._repair._prepared(plan)
+
     def plan(self, state: State, cause: str, current: Plan = ()) -> PlanningEpisode:
         """A plan from ``state``; ``current`` is the plan being executed (for repair)."""
         start = time.perf_counter()

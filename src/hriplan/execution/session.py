@@ -132,7 +132,9 @@ def script_from_compiled(
         "stop": "stop_pressed",
     }
     event_of_percept = {kind: name for kind, name in wanted.items() if name in event_names}
-    component_at = {c.position: c.name for c in interaction.components if c.alternative_for is None}
+    component_at = {
+        int(c.position): c.name for c in interaction.components if c.alternative_for is None
+    }
     return InteractionScript(
         task=interaction.name,
         lang=lang,
