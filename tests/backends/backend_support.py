@@ -1,4 +1,6 @@
-"""Shared helpers for the back-end tests: the catalogue on sys.path, model loading."""
+"""Helpers for the back-end tests: the catalogue on sys.path, model loading (imported by name:
+``from backend_support import …``; a uniquely named module, not ``conftest``, so that other
+areas' conftest files can never shadow it)."""
 
 from __future__ import annotations
 

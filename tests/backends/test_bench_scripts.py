@@ -8,7 +8,7 @@ from pathlib import Path
 from types import ModuleType
 
 import pytest
-from conftest import REPO_ROOT
+from backend_support import REPO_ROOT
 
 from hriplan.planner.api import PlanStatus
 from hriplan.planner.backends import get_planner

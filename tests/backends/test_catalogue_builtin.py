@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import pytest
-from conftest import load_entry
+from backend_support import load_entry
 
 from catalogue import CatalogueEntry, load_catalogue
 from hriplan.planner.api import PlanStatus

@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import load_entry
+from backend_support import load_entry
 
 from catalogue import load_catalogue
 from hriplan.errors import HriplanError

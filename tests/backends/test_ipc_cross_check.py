@@ -6,7 +6,7 @@ import warnings
 from pathlib import Path
 
 import pytest
-from conftest import SHARED
+from backend_support import SHARED
 
 from hriplan.pddl import load_domain, load_problem
 from hriplan.planner.api import PlanStatus

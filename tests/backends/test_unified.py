@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 import pytest
-from conftest import load_entry
+from backend_support import load_entry
 
 from catalogue import CatalogueEntry, load_catalogue
 from hriplan.errors import HriplanError, PlanningError

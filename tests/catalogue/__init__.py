@@ -1,7 +1,8 @@
 """The test catalogue: small PDDL problems with known solvability (see ``manifest.yaml``).
 
 Use from a test: ``from catalogue import load_catalogue`` (the ``tests`` folder must be on
-``sys.path``; ``tests/backends/conftest.py`` puts it there) or load this file by path.
+``sys.path``; importing ``tests/backends/backend_support.py`` puts it there) or load this
+file by path.
 """
 
 from __future__ import annotations
