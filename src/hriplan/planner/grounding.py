@@ -1083,11 +1083,21 @@ def _finish(
     def expr_of(expr: NumExpr) -> NumExpr:
         return expr if identity_vars else _remap_expr(expr, var_remap)
 
+    conditions: dict[int, NumericCondition] = {}
+
+    def condition(entry: tuple[NumExpr, str]) -> NumericCondition:
+        # the instantiator shares one (expr, op) tuple per distinct ground comparison
+        made = conditions.get(id(entry))
+        if made is None:
+            made = NumericCondition(expr_of(entry[0]), entry[1])  # type: ignore[arg-type]
+            conditions[id(entry)] = made
+        return made
+
     def conjunction(conj: _Conj) -> GroundConjunction:
         return GroundConjunction.make(
             [fact_remap[f] for f in conj.positive],
             [fact_remap[f] for f in conj.negative],
-            [NumericCondition(expr_of(e), op) for e, op in conj.numeric],  # type: ignore[arg-type]
+            [condition(entry) for entry in conj.numeric],
         )
 
     def effect(eff: _Effect, condition: Sequence[GroundConjunction]) -> GroundEffect | None:

@@ -71,12 +71,24 @@ class _Searcher:
     ) -> None:
         self.task = task
         self.deadline = deadline
-        self.heuristic = heuristic or heuristic_for(task)
-        self.evaluations_before = self.heuristic.evaluations
+        self._heuristic = heuristic
+        self.evaluations_before = heuristic.evaluations if heuristic is not None else 0
         self.expanded = 0
         self.generated = 0
         self.ticks = 0
         self.cache: dict[State, Evaluation] = {}
+
+    def heuristic(self) -> RelaxedPlanHeuristic:
+        """Built on first use: a task solved by forced moves alone never needs it."""
+        if self._heuristic is None:
+            self._heuristic = heuristic_for(self.task)
+            self.evaluations_before = self._heuristic.evaluations
+        return self._heuristic
+
+    def evaluations(self) -> int:
+        if self._heuristic is None:
+            return 0
+        return self._heuristic.evaluations - self.evaluations_before
 
     def tick(self) -> None:
         self.ticks += 1
@@ -92,7 +104,7 @@ class _Searcher:
         if cached is None:
             if self.deadline is not None and time.monotonic() > self.deadline:
                 raise _Timeout
-            cached = self.heuristic.evaluate(state)
+            cached = self.heuristic().evaluate(state)
             self.cache[state] = cached
         return cached
 
@@ -312,7 +324,9 @@ def search(
     """Find a plan for ``task`` from ``task.init``.
 
     UNSOLVABLE is only returned when it is proved: the goal is unreachable in
-    the relaxation of the initial state, or GBFS exhausted the reachable space.
+    the relaxation of the initial state (checked as soon as hill climbing stops
+    without a plan, or at the first choice point it meets), or GBFS exhausted
+    the reachable space.
     """
     searcher = _Searcher(task, deadline, heuristic)
 
@@ -321,7 +335,7 @@ def search(
             outcome,
             plan,
             expanded=searcher.expanded,
-            evaluated=searcher.heuristic.evaluations - searcher.evaluations_before,
+            evaluated=searcher.evaluations(),
             generated=searcher.generated,
             phase=phase,
         )
@@ -329,13 +343,18 @@ def search(
     try:
         if task.is_goal(task.init):
             return result(SearchOutcome.SOLVED, [], "init")
+        if use_ehc:
+            # hill climbing first: it evaluates the heuristic only where a choice is
+            # to be made, so a task solved by forced moves alone never builds it
+            plan = searcher.ehc(lookahead=True, helpful_only=True)
+            if plan is not None:
+                return result(SearchOutcome.SOLVED, plan, "ehc")
         if searcher.evaluate(task.init).dead_end:
             return result(SearchOutcome.UNSOLVABLE, None, "relaxation")
         if use_ehc:
-            for lookahead, helpful_only in ((True, True), (False, False)):
-                plan = searcher.ehc(lookahead=lookahead, helpful_only=helpful_only)
-                if plan is not None:
-                    return result(SearchOutcome.SOLVED, plan, "ehc")
+            plan = searcher.ehc(lookahead=False, helpful_only=False)
+            if plan is not None:
+                return result(SearchOutcome.SOLVED, plan, "ehc")
         plan = searcher.gbfs()
         if plan is not None:
             return result(SearchOutcome.SOLVED, plan, "gbfs")
