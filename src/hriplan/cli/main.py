@@ -18,6 +18,7 @@ COMMAND_MODULES: tuple[str, ...] = (
     "hriplan.cli.session",
     "hriplan.cli.planning",
     "hriplan.cli.web",
+    "hriplan.cli.tasks",
 )
 
 app = typer.Typer(

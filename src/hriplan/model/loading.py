@@ -138,7 +138,9 @@ def _first_error(error: ValidationError, lines: LineMap, file: str | None) -> Ta
     loc = _clean_loc(detail["loc"])
     path = format_yaml_path(loc)
     others = len({format_yaml_path(_clean_loc(item["loc"])) for item in details}) - 1
-    message = f"{path or 'task'}: {detail['msg']}"
+    message = str(detail["msg"])
+    if detail["type"] == "extra_forbidden" and loc:
+        message = f"unknown field {loc[-1]!r}"
     if others > 0:
         message += f" (and {others} more problem{'s' if others > 1 else ''})"
     return TaskFileError(
