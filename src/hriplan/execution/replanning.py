@@ -197,6 +197,7 @@ class Replanner:
         *,
         timeout_s: float = 5.0,
         repair: bool = True,
+        plan_repair: PlanRepair | None = None,
     ) -> None:
         self.planner = planner
         self.world = world
@@ -204,7 +205,8 @@ class Replanner:
         self.problem = problem
         self.timeout_s = timeout_s
         self._direct = isinstance(planner, BuiltinPlanner)
-        self._repair = PlanRepair(world) if repair else None
+        # a PlanRepair may be shared by the sessions of one task (its caches are per plan)
+        self._repair = (plan_repair or PlanRepair(world)) if repair else None
 
     @property
     def name(self) -> str:

@@ -29,7 +29,7 @@ from hriplan.execution.converter import (
 from hriplan.execution.drivers import DriveResult, run_realtime, run_virtual
 from hriplan.execution.executor import AnswerRecord, Finish, Limits, SessionCore, SessionStats
 from hriplan.execution.journal import JOURNAL_VERSION, JournalSink, NullJournal
-from hriplan.execution.replanning import Replanner
+from hriplan.execution.replanning import PlanRepair, Replanner
 from hriplan.execution.world import World, external_atoms
 from hriplan.model.compiler import CompiledTask, compile_task, normalize_texts
 from hriplan.model.interaction import CommunicativeAct
@@ -189,6 +189,7 @@ class PreparedTask:
     nominal_planning_s: float = 0.0
     today: dt.date = field(default_factory=dt.date.today)
     place: Mapping[str, str] = field(default_factory=dict)
+    plan_repair: PlanRepair | None = None  # shared by the task's sessions (plan caches)
 
     @property
     def nominal_length(self) -> int:
@@ -232,6 +233,7 @@ def prepare(
         place=judge.place,
         prepare_seconds=time.perf_counter() - started,
     )
+    prepared.plan_repair = PlanRepair(world)
     replanner = Replanner(planner or get_planner("builtin"), world, domain, problem)
     episode = replanner.plan(world.initial_state, "nominal plan")
     if episode.result.solved and episode.result.plan is not None:
@@ -488,6 +490,7 @@ def new_core(
         compiled.problem,
         timeout_s=planner_timeout_s,
         repair=repair,
+        plan_repair=prepared.plan_repair,
     )
     converter = ScriptConverter(prepared.script, prepared.world)
     return SessionCore(
