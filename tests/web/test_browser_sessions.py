@@ -3,6 +3,7 @@ tablet page plays the patient, the console shows the live state and the score.""
 
 from __future__ import annotations
 
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
@@ -12,7 +13,7 @@ import pytest
 from . import browser_steps as steps
 from .conftest import RunningServer
 
-PlaywrightTimeout = pytest.importorskip("playwright.sync_api").TimeoutError
+pytest.importorskip("playwright")
 
 
 def barthel_choices() -> tuple[dict[str, str], int]:
@@ -107,16 +108,25 @@ def test_unanswered_item_is_repeated_after_a_replan(
     assert steps.next_turn(tablet) == "listen"
     assert live.component == first_component
     repeated = tablet.text_content("#act-text")
+    # Answer at once (the listen timeout is short), then look at both pages.
+    value = steps.options_shown(tablet)[0][0]
+    steps.tap(tablet, value)
     assert repeated and repeated != first_question  # the phrasing for the repetition
+    assert "again" in repeated
     assert live.replans, "no replan after the missing answer"
     console.wait_for_function("document.querySelectorAll('#replans li').length > 0")
     steps.screenshot(console, tmp_path / "screens", "console-replan")
     steps.screenshot(tablet, tmp_path / "screens", "tablet-repeat")
-    value = steps.options_shown(tablet)[0][0]
-    steps.tap(tablet, value)
     stored = shared_server.store.answers(live.session_id)
     attempts = [(a.component, a.value, a.attempt) for a in stored]
     assert attempts[:2] == [(first_component, None, 1), (first_component, value, 2)]
+    # "Change my last answer": the robot offers the change and listens again.
+    tablet.click("#change")
+    tablet.wait_for_function(
+        "document.getElementById('act-text').textContent.includes('new answer')",
+        timeout=15_000,
+    )
+    assert steps.next_turn(tablet) == "listen"
     console.click("#btn-stop")
     assert steps.wait_final(console) == "stopped"
 
@@ -179,17 +189,16 @@ def test_second_tablet_without_the_code_sees_nothing_and_pause_holds(
     # Pause holds the next command; resume lets the session go on.
     console.click("#btn-pause")
     console.wait_for_function("document.getElementById('status').textContent === 'paused'")
-    tablet.wait_for_function(
-        "document.getElementById('state-line').textContent.includes('paused')"
-    )
-    answered_component = live.component
-    steps.tap(tablet, steps.options_shown(tablet)[0][0])
-    with pytest.raises(PlaywrightTimeout):
-        steps.next_turn(tablet, timeout_ms=2000)
-    assert live.component == answered_component
+    deadline = time.monotonic() + 15
+    while live.backend.open_commands and time.monotonic() < deadline:
+        time.sleep(0.05)  # what was in flight ends (answered or timed out)
+    assert not live.backend.open_commands
+    sent = live.commands_sent
+    time.sleep(1.5)
+    assert live.commands_sent == sent and not live.backend.open_commands
     console.click("#btn-resume")
     assert steps.next_turn(tablet) == "listen"
-    assert live.component != answered_component
+    assert live.commands_sent > sent
     # "I need help" reaches the console as an alert.
     tablet.click("#help")
     console.wait_for_function(

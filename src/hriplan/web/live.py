@@ -88,6 +88,7 @@ class LiveSession:
         self.act = ""
         self.text = ""
         self.actions = 0
+        self.commands_sent = 0
         self.replans: list[dict[str, Any]] = []
         self.plan_ahead: list[str] = []
         self.timeline: deque[dict[str, str]] = deque(maxlen=TIMELINE_LENGTH)
@@ -296,6 +297,7 @@ class LiveSession:
         )
 
     def _on_command(self, command: Command) -> None:
+        self.commands_sent += 1
         if isinstance(command, Say):
             if command.component_id:
                 self.component = command.component_id

@@ -91,6 +91,7 @@
     stopListening();
     send({ type: "answer", command_id: listen.id, value: value, raw: raw, channel: channel });
     setState(ui.thanks);
+    changeButton.disabled = false;
   }
 
   function renderOptions(options) {
@@ -247,6 +248,7 @@
         actText.textContent = message.text || ui.finished;
         setState(ui.finished);
         helpButton.disabled = true;
+        changeButton.disabled = true;
         break;
       default:
         break;
@@ -257,6 +259,13 @@
     event.preventDefault();
     const text = openInput.value.trim();
     if (text) answer(text, text, "typed");
+  });
+
+  const changeButton = document.getElementById("change");
+  changeButton.addEventListener("click", function () {
+    send({ type: "response_change" });
+    changeButton.disabled = true;
+    setState(ui.change_noted);
   });
 
   helpButton.addEventListener("click", function () {
