@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from hriplan.model.interaction import CommunicativeAct
-from hriplan.model.taskfile import AnswerSpec, CorrectSpec, PoseSpec
+from hriplan.model.taskfile import AnswerSpec, CorrectSpec, OptionSpec, PoseSpec
 
 
 @dataclass(frozen=True, slots=True)
@@ -291,31 +291,43 @@ def _judge(answer: AnswerSpec, act: CommunicativeAct, raw: Any, context: AnswerC
     return Judgement(True, True, raw, 0.0, "accepted")
 
 
+def _option_candidates(option: OptionSpec) -> set[str]:
+    candidates = {normalize(option.id), normalize(option.id.replace("_", " "))}
+    texts = option.text
+    if isinstance(texts, str):
+        candidates.add(normalize(texts))
+    elif isinstance(texts, list):
+        candidates |= {normalize(t) for t in texts}
+    else:
+        for value in texts.values():
+            candidates |= {normalize(v) for v in ([value] if isinstance(value, str) else value)}
+    for synonyms in option.synonyms.values():
+        candidates |= {normalize(s) for s in synonyms}
+    return {c for c in candidates if c}
+
+
 def _judge_option(answer: AnswerSpec, raw: Any, lang: str) -> Judgement:
+    """An option by number (1-based), id, text or synonym: an exact match first, else the
+    option whose longest candidate occurs in the answer as whole words."""
     options = answer.options
-    chosen = None
+    chosen: OptionSpec | None = None
+    text = normalize(str(raw))
     if isinstance(raw, int) and not isinstance(raw, bool) and 1 <= raw <= len(options):
         chosen = options[raw - 1]
+    elif text.isdigit() and 1 <= int(text) <= len(options):
+        chosen = options[int(text) - 1]
     else:
-        text = normalize(str(raw))
-        if text.isdigit() and 1 <= int(text) <= len(options):
-            chosen = options[int(text) - 1]
-        for option in options:
-            if chosen is not None:
-                break
-            candidates = {normalize(option.id)}
-            texts = option.text
-            if isinstance(texts, str):
-                candidates.add(normalize(texts))
-            elif isinstance(texts, list):
-                candidates |= {normalize(t) for t in texts}
-            else:
-                for value in texts.values():
-                    candidates |= {normalize(v) for v in ([value] if isinstance(value, str) else value)}
-            for synonyms in option.synonyms.values():
-                candidates |= {normalize(s) for s in synonyms}
-            if text in candidates or any(len(c) > 3 and c in text for c in candidates):
-                chosen = option
+        candidates = [(option, _option_candidates(option)) for option in options]
+        exact = [option for option, names in candidates if text in names]
+        if exact:
+            chosen = exact[0]
+        else:
+            padded = f" {text} "
+            best = 0
+            for option, names in candidates:
+                for name in names:
+                    if len(name) > best and f" {name} " in padded:
+                        chosen, best = option, len(name)
     if chosen is None:
         return Judgement(False, False, raw, 0.0, "not one of the options")
     return Judgement(True, True, chosen.id, float(chosen.points), chosen.id)
