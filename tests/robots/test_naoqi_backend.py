@@ -15,14 +15,12 @@ import pytest
 
 pytest.importorskip("qi", reason="the NAOqi extra is not installed: pip install 'hriplan[naoqi]'")
 
-import hriplan.tasks
 from hriplan.errors import RobotError
 from hriplan.execution.journal import Journal, read_journal
 from hriplan.execution.session import PreparedTask, prepare, run_on_backend
 from hriplan.robots.naoqi import NaoqiRobot
 
 STANDIN = Path(__file__).resolve().parent / "standins" / "naoqi_robot.py"
-TASKS = Path(hriplan.tasks.__file__).resolve().parent
 
 ANSWERS = {
     "feeding_a1": "independent",
@@ -126,44 +124,26 @@ def test_barthel_over_naoqi_speech_answers_give_the_score(
     assert backend.ignored_events >= 2  # the stand-in's odd battery and pose values
 
 
-def _rehab_task() -> str | None:
-    for name in ("rehab", "rehabilitation", "upper_limb_rehab"):
-        if (TASKS / f"{name}.yaml").exists():
-            return name
-    return None
-
-
-@pytest.mark.skipif(_rehab_task() is None, reason="no rehabilitation task file is shipped yet")
 def test_rehab_session_with_a_pose_correction(tmp_path: Path, standins: list[Standin]) -> None:
-    task = _rehab_task()
-    assert task is not None
-    prepared = prepare(task)
-    poses = [
-        a.answer.pose
-        for a in prepared.compiled.interaction.all_acts()
-        if a.answer is not None and a.answer.pose is not None
-    ]
-    targets = [
-        a.id
-        for a in prepared.compiled.interaction.all_acts()
-        if a.answer is not None and a.answer.pose is not None
-    ]
-    assert poses, "the rehabilitation task asks for poses"
-    # The first pose the session asks for is performed wrongly once.
-    first_pose = prepared.script.acts[
-        next(name for name, act in prepared.script.acts.items() if act.target)
-    ].target
-    standin = Standin(tmp_path, "--wrong-pose", first_pose)
+    prepared = prepare("rehab")
+    # The child gets the first pose wrong once (left arm), then right.
+    standin = Standin(tmp_path, "--wrong-pose", "hold")
     standins.append(standin)
     outcome = asyncio.run(run_on_backend(prepared, NaoqiRobot(standin.url)))
     assert outcome.outcome in {"completed", "completed_supervisor"}, outcome.finish.reason
     assert outcome.stats.replans >= 1
+    poses = [a for a in outcome.answers if a.act.endswith("_hold")]
+    assert [a.correct for a in poses[:2]] == [False, True]
+    assert all(a.correct for a in poses[1:])
     calls = standin.calls()
-    requests = [c for c in calls if c.get("key") == "hriplan/ListenRequested"]
-    assert len(requests) > len(targets) - 1
-    assert any(
-        c["call"].startswith("ALMotion") or c["call"].startswith("ALAnimationPlayer") for c in calls
-    ), "a correction moved the robot"
+    moves = [c for c in calls if c["call"] == "ALMotion.angleInterpolationWithSpeed"]
+    demonstrations = [c for c in moves if "LShoulderPitch" in c["names"] and len(c["names"]) > 4]
+    corrections = [c for c in moves if c not in demonstrations]
+    assert len(demonstrations) == 6, "every pose is demonstrated with the task's joint angles"
+    assert corrections and all(
+        set(c["names"]) <= {"LShoulderPitch", "LShoulderRoll"} for c in corrections
+    ), "the robot points at the wrong (left) arm"
+    assert any(c["call"] == "ALAnimationPlayer.run" for c in calls)
 
 
 def test_absent_robot_is_a_clear_error(barthel: PreparedTask) -> None:

@@ -34,6 +34,7 @@ ignored.
 
 from __future__ import annotations
 
+import ast
 import asyncio
 import contextlib
 import json
@@ -85,9 +86,53 @@ GESTURES: Mapping[str, str] = {
     "call_patient": "animations/Stand/Gestures/CalmDown_1",
     "call_doctor": "animations/Stand/Gestures/Please_1",
     "mirror_pose": "animations/Stand/Gestures/ShowSky_1",
-    "mirror_correction": "animations/Stand/Gestures/ShowSky_1",
     "show_video": "animations/Stand/Gestures/Explain_1",
 }
+
+#: Named animations of task files (``command: animation``, ``args: {name: …}``).
+ANIMATIONS: Mapping[str, str] = {
+    "wave": "animations/Stand/Gestures/Hey_1",
+    "celebrate": "animations/Stand/Gestures/Enthusiastic_4",
+    "explain": "animations/Stand/Gestures/Explain_1",
+}
+
+#: Corrections that point at the patient's wrong arm(s) (``arms`` / ``arm`` argument).
+POINTING_BEHAVIORS = frozenset(
+    {"point_wrong_arm", "point_at_arm", "pose_correction", "mirrored_correction"}
+)
+
+#: Task-file joint names → NAO joint names (per side prefix ``L`` / ``R``).
+NAO_JOINTS: Mapping[str, str] = {
+    "shoulder_pitch": "ShoulderPitch",
+    "shoulder_roll": "ShoulderRoll",
+    "elbow_yaw": "ElbowYaw",
+    "elbow_roll": "ElbowRoll",
+    "wrist_yaw": "WristYaw",
+}
+
+
+def pose_joints(args: Mapping[str, str]) -> dict[str, float]:
+    """NAO joint targets (degrees) from a behaviour's ``left`` / ``right`` arguments
+    (``{'shoulder_pitch': -90, …}`` as the converter writes them); unknown joints
+    and unreadable values are left out."""
+    joints: dict[str, float] = {}
+    for side, prefix in (("left", "L"), ("right", "R")):
+        text = args.get(side)
+        if not text:
+            continue
+        try:
+            angles = ast.literal_eval(text)
+        except (ValueError, SyntaxError):
+            LOG.warning("naoqi: unreadable %s arm pose %.100r", side, text)
+            continue
+        if not isinstance(angles, dict):
+            continue
+        for joint, angle in angles.items():
+            nao = NAO_JOINTS.get(str(joint))
+            if nao is not None and isinstance(angle, int | float):
+                joints[prefix + nao] = float(angle)
+    return joints
+
 
 #: Behaviours that need no motion (the spoken part is a separate ``Say``).
 SILENT_BEHAVIORS = frozenset(
@@ -299,34 +344,25 @@ class NaoqiRobot(QueueRobotBackend):
             self.post_nowait(Done(command_id=command.id))
             return
         if name in {"adopt_pose", "demonstrate_pose"} and motion is not None:
-            pose = self.poses.get(args.get("pose", ""))
-            if pose:
-                names = list(pose)
-                angles = [math.radians(pose[j]) for j in names]
-                self._after(
-                    motion.angleInterpolationWithSpeed(
-                        names, angles, self.motion_speed, _async=True
-                    ),
-                    command,
-                )
+            joints = pose_joints(args) or self.poses.get(args.get("pose", ""), {})
+            if joints:
+                self._move(motion, {j: math.radians(a) for j, a in joints.items()}, command)
                 return
             posture = services.get("ALRobotPosture")
             if posture is not None:
                 self._after(posture.goToPosture("StandInit", 0.5, _async=True), command)
                 return
-        if name in {"point_wrong_arm", "point_at_arm"} and motion is not None:
+        if name in POINTING_BEHAVIORS and motion is not None:
             sides = [s for s in re.split(r"[ ,]+", args.get("arm", args.get("arms", ""))) if s]
-            joints: dict[str, float] = {}
+            pointing: dict[str, float] = {}
             for side in sides or ["left"]:
-                joints.update(POINT_ARM.get(side, {}))
-            self._after(
-                motion.angleInterpolationWithSpeed(
-                    list(joints), list(joints.values()), self.motion_speed, _async=True
-                ),
-                command,
-            )
+                pointing.update(POINT_ARM.get(side, {}))
+            self._move(motion, pointing, command)
             return
         gesture = GESTURES.get(name)
+        if name == "animation":
+            wanted = args.get("name", "")
+            gesture = wanted if "/" in wanted else ANIMATIONS.get(wanted, GESTURES["praise"])
         player = services.get("ALAnimationPlayer")
         if gesture is not None and player is not None:
             self._after(player.run(gesture, _async=True), command)
@@ -335,6 +371,15 @@ class NaoqiRobot(QueueRobotBackend):
             self.post_nowait(Done(command_id=command.id))  # no animation player: speech only
             return
         self.post_nowait(Failed(command_id=command.id, reason=f"unknown behaviour {name!r}"))
+
+    def _move(self, motion: Any, joints: Mapping[str, float], command: Command) -> None:
+        """``ALMotion.angleInterpolationWithSpeed`` to ``joints`` (radians)."""
+        self._after(
+            motion.angleInterpolationWithSpeed(
+                list(joints), list(joints.values()), self.motion_speed, _async=True
+            ),
+            command,
+        )
 
     def _start_listen(self, command: Listen) -> None:
         with self._lock:

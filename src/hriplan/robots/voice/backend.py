@@ -154,8 +154,8 @@ class VoiceRobot(QueueRobotBackend):
     """Speaks with espeak-ng, hears with pocketsphinx (``hriplan run --robot voice``).
 
     ``synonyms`` gives, per act id and option value, more ways to say an option
-    (the task file's synonyms); ``typed_input`` is where answers come from when
-    the language has no recognition model.
+    (the task file's synonyms); ``typed_input`` (default: standard input) is
+    where answers come from when the language has no recognition model.
     """
 
     name = "voice"
@@ -307,9 +307,7 @@ class VoiceRobot(QueueRobotBackend):
 
     async def _typed(self, listen: Listen) -> Percept:
         """The fallback without a recognition model: a typed answer (number or words)."""
-        source = self.typed_input
-        if source is None:
-            return NoAnswer(command_id=listen.id, reason="no speech model and no typed input")
+        source = self.typed_input or sys.stdin
         try:
             line = await asyncio.wait_for(asyncio.to_thread(source.readline), listen.timeout_s)
         except TimeoutError:

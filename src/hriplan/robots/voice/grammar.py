@@ -196,7 +196,7 @@ def grammar_for(
         for option in options:
             entries.append((option.text, option.value))
             spoken_value = option.value.replace("_", " ")
-            if len(spoken_value.split()) > 1:
+            if len(spoken_value.split()) >= MIN_SYNONYM_WORDS:
                 entries.append((spoken_value, option.value))
             for synonym in (synonyms or {}).get(option.value, ()):
                 if len(normalize(synonym).split()) >= MIN_SYNONYM_WORDS:

@@ -34,6 +34,11 @@ Status = Literal["answer", "no_answer", "not_plausible"]
 #: RMS (16-bit samples) below which a 10 ms frame counts as silence.
 SILENCE_RMS = 300.0
 
+#: Lowest (grammar − phone loop) score per frame for a phrase to count as heard.
+#: Synthesised in-grammar answers score +5…+15, off-topic speech forced onto a
+#: phrase around 0 or below (measured over the Barthel options, four voices).
+MIN_CONFIDENCE = 3.0
+
 #: Minimum speech (s) for an utterance to count as spoken at all.
 MIN_SPEECH_S = 0.15
 
@@ -51,7 +56,7 @@ class Recognition:
     text: str = ""
     speech_s: float = 0.0
     seconds: float = 0.0
-    score_per_s: float = 0.0
+    confidence: float = 0.0
 
     @property
     def is_answer(self) -> bool:
@@ -95,13 +100,27 @@ def model_paths(lang: str) -> tuple[Path, Path]:
 class Recognizer:
     """A pocketsphinx decoder with one named search per grammar (thread-safe)."""
 
-    def __init__(self, lang: str = "en") -> None:
+    def __init__(
+        self,
+        lang: str = "en",
+        *,
+        min_confidence: float = MIN_CONFIDENCE,
+    ) -> None:
         self.lang = lang
+        self.min_confidence = min_confidence
         hmm, dictionary = model_paths(lang)
         from pocketsphinx import Decoder  # type: ignore[import-untyped]
 
         self._decoder: Any = Decoder(
             hmm=str(hmm), dict=str(dictionary), lm=None, loglevel="FATAL", samprate=SAMPLE_RATE
+        )
+        self._phones: Any = Decoder(
+            hmm=str(hmm),
+            dict=str(dictionary),
+            lm=None,
+            allphone=str(hmm.parent / "en-us-phone.lm.bin"),
+            loglevel="FATAL",
+            samprate=SAMPLE_RATE,
         )
         self._searches: dict[str, str] = {}
         self._lock = threading.Lock()
@@ -120,12 +139,7 @@ class Recognizer:
             self._searches[key] = name
         self._decoder.activate_search(name)
 
-    def recognize(self, pcm: bytes, grammar: AnswerGrammar) -> Recognition:
-        """Decode one utterance (16 kHz mono s16 PCM) against ``grammar``."""
-        started = time.perf_counter()
-        speech = speech_seconds(pcm)
-        if speech < MIN_SPEECH_S:
-            return Recognition("no_answer", speech_s=speech, seconds=time.perf_counter() - started)
+    def _decode(self, pcm: bytes, grammar: AnswerGrammar) -> tuple[str, float]:
         with self._lock:
             self._activate(grammar)
             self._decoder.start_utt()
@@ -133,16 +147,46 @@ class Recognizer:
             self._decoder.end_utt()
             hypothesis = self._decoder.hyp()
             logmath = self._decoder.get_logmath()
-        text = hypothesis.hypstr if hypothesis is not None else ""
-        # The path score is relative to the best state of each frame (0 = the grammar
-        # path is the acoustically best one); per second of speech it is a confidence.
-        score = (
-            logmath.log(hypothesis.score)
-            if hypothesis is not None and hypothesis.score > 0
-            else -1e9
-        )
-        score_per_s = score / max(speech, 0.01)
+        if hypothesis is None:
+            return "", -1e9
+        score = logmath.log(hypothesis.score) if hypothesis.score > 0 else -1e9
+        return hypothesis.hypstr, float(score)
+
+    def _phone_loop_score(self, pcm: bytes) -> tuple[float, int]:
+        """The score of free phone decoding of ``pcm`` and its number of frames."""
+        with self._lock:
+            phones = self._phones
+            phones.start_utt()
+            phones.process_raw(pcm, full_utt=True)
+            phones.end_utt()
+            hypothesis = phones.hyp()
+            frames = int(phones.n_frames())
+            logmath = phones.get_logmath()
+        if hypothesis is None or hypothesis.score <= 0:
+            return -1e9, max(frames, 1)
+        return float(logmath.log(hypothesis.score)), max(frames, 1)
+
+    def recognize(self, pcm: bytes, grammar: AnswerGrammar) -> Recognition:
+        """Decode one utterance (16 kHz mono s16 PCM) against ``grammar``.
+
+        A phrase the grammar decoder finds is kept only when its score is close
+        to (in practice: above) that of an unconstrained phone loop over the same
+        audio: ``confidence`` = (grammar score − phone-loop score) per frame. Speech
+        that is none of the phrases fits the phone loop much better than any
+        phrase, and is rejected.
+        """
+        started = time.perf_counter()
+        speech = speech_seconds(pcm)
+        if speech < MIN_SPEECH_S:
+            return Recognition("no_answer", speech_s=speech, seconds=time.perf_counter() - started)
+        text, score = self._decode(pcm, grammar)
         value = grammar.match(text)
+        confidence = 0.0
+        if value is not None:
+            phone_score, frames = self._phone_loop_score(pcm)
+            confidence = (score - phone_score) / frames
+            if confidence < self.min_confidence:
+                value = None
         elapsed = time.perf_counter() - started
         if value is None:
             return Recognition(
@@ -150,7 +194,7 @@ class Recognizer:
                 text=text,
                 speech_s=speech,
                 seconds=elapsed,
-                score_per_s=score_per_s,
+                confidence=confidence,
             )
         return Recognition(
             "answer",
@@ -158,5 +202,5 @@ class Recognizer:
             text=text,
             speech_s=speech,
             seconds=elapsed,
-            score_per_s=score_per_s,
+            confidence=confidence,
         )

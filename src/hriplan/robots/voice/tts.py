@@ -7,6 +7,7 @@ we ship (``en``, ``es``); ``sox`` (``apt-get install sox``) resamples its
 
 from __future__ import annotations
 
+import functools
 import io
 import shutil
 import subprocess
@@ -78,6 +79,22 @@ class Speaker:
     def pcm(self, text: str, lang: str = "en", *, pad_s: float = 0.3) -> bytes:
         """``text`` as 16 kHz mono signed 16-bit PCM with ``pad_s`` of silence each side."""
         return wav_to_pcm(self.wav(text, lang), pad_s=pad_s)
+
+
+@functools.lru_cache(maxsize=512)
+def _espeak(espeak: str, voice: str, words_per_minute: int, text: str) -> bytes:
+    """espeak-ng's WAV for ``text`` (cached: sessions repeat "Thank you." a lot)."""
+    result = subprocess.run(
+        [espeak, "-v", voice, "-s", str(words_per_minute), "--stdout", text],
+        capture_output=True,
+        check=False,
+    )
+    if result.returncode != 0 or not result.stdout:
+        raise RobotError(
+            f"espeak-ng failed: {result.stderr.decode(errors='replace').strip()[:200]}",
+            hint=f"check `espeak-ng -v {voice} test`",
+        )
+    return result.stdout
 
 
 def wav_to_pcm(wav_bytes: bytes, *, pad_s: float = 0.0) -> bytes:
