@@ -535,24 +535,50 @@ def session_header(
 
 
 def score(prepared: PreparedTask, answers: Sequence[AnswerRecord]) -> dict[str, Any] | None:
-    """The clinical score of the answers (``hriplan.clinical.score_session``)."""
+    """The clinical score of a session's answers (``hriplan.clinical.score_session``).
+
+    Each act is scored on its last usable answer (a changed answer replaces the first),
+    with the judgement made during the session and the number of attempts; sensed stages
+    carry their time (Timed Up & Go). A scoring failure is reported, never raised.
+    """
     try:
-        from hriplan.clinical import score_session  # type: ignore[attr-defined]
+        from hriplan.clinical import RecordedAnswer, score_session
+        from hriplan.model.judge import Judgement as ModelJudgement
     except ImportError:
         return None
+    compiled = prepared.compiled
+    recorded: dict[str, Any] = {}
+    attempts: dict[str, int] = {}
     try:
-        result = score_session(prepared.compiled, [a.to_dict() for a in answers])
+        for record in answers:
+            qualified = compiled.act(record.act).qualified_id
+            attempts[qualified] = attempts.get(qualified, 0) + 1
+            extra = dict(record.extra)
+            if record.value is None:
+                if qualified not in recorded:
+                    recorded[qualified] = RecordedAnswer(raw=None, attempts=attempts[qualified])
+                continue
+            judgement = ModelJudgement(
+                bool(record.plausible),
+                bool(record.correct),
+                record.value,
+                float(extra.get("points", 0.0) or 0.0),
+                str(extra.get("detail", "")),
+            )
+            elapsed = extra.get("elapsed_s")
+            recorded[qualified] = RecordedAnswer(
+                raw=record.value,
+                judgement=judgement,
+                attempts=attempts[qualified],
+                time_s=float(elapsed) if isinstance(elapsed, int | float) else None,
+            )
+        context = AnswerContext(today=prepared.today, place=prepared.place, lang=prepared.lang)
+        report = score_session(compiled, recorded, context=context, lang=prepared.lang)
     except Exception as error:  # a scoring bug must not lose a finished session
         return {"error": f"scoring failed: {type(error).__name__}: {error}"}
-    to_dict = getattr(result, "to_dict", None)
-    if callable(to_dict):
-        data = to_dict()
-        return dict(data) if isinstance(data, Mapping) else {"result": data}
-    if isinstance(result, Mapping):
-        return dict(result)
-    if dataclasses.is_dataclass(result) and not isinstance(result, type):
-        return dataclasses.asdict(result)
-    return {"result": result}
+    data = dataclasses.asdict(report)
+    data["summary"] = report.summary()
+    return data
 
 
 def end_record(outcome: SessionOutcome) -> dict[str, Any]:
