@@ -218,3 +218,15 @@ def test_sensor_tasks_run_under_their_error_models(name: str) -> None:
     for seed in range(10):
         outcome = run_simulated(prepared, seed=seed, errors=errors, with_scores=False)
         assert outcome.outcome in {COMPLETED, COMPLETED_SUPERVISOR}, outcome.finish.reason
+
+
+def test_sessions_are_scored_from_their_answers(barthel: PreparedTask) -> None:
+    outcome = run_simulated(barthel, seed=21)
+    scores = outcome.scores
+    assert scores is not None and "error" not in scores, scores
+    last: dict[str, float] = {}
+    for answer in outcome.answers:
+        if answer.value is not None:
+            last[answer.act] = float(dict(answer.extra)["points"])
+    assert scores["total"] == sum(last.values())
+    assert scores["max"] == 100 and scores["band"]
