@@ -11,16 +11,21 @@ from hriplan.model import compile_task
 from hriplan.model.judge import AnswerContext
 
 TODAY = dt.date(2026, 12, 13)  # a Sunday, in winter (northern hemisphere)
-PLACE = {"country": "Spain", "region": "Andalucía", "city": "Málaga",
-         "building": "Hospital Civil", "floor": "2"}
+PLACE = {
+    "country": "Spain",
+    "region": "Andalucía",
+    "city": "Málaga",
+    "building": "Hospital Civil",
+    "floor": "2",
+}
 
 
 @pytest.fixture(scope="module")
-def barthel():  # noqa: ANN201
+def barthel():
     return compile_task("barthel")
 
 
-def test_barthel_independent_is_100(barthel) -> None:  # noqa: ANN001
+def test_barthel_independent_is_100(barthel) -> None:
     answers = {}
     for component in barthel.interaction.nominal_components:
         for act in component.directive_acts:
@@ -31,7 +36,7 @@ def test_barthel_independent_is_100(barthel) -> None:  # noqa: ANN001
     assert report.summary() == "Barthel index: 100/100 - Independent"
 
 
-def test_barthel_band_and_items(barthel) -> None:  # noqa: ANN001
+def test_barthel_band_and_items(barthel) -> None:
     answers = {
         "feeding.a1": "I need help to cut food",  # 5, matched by text
         "bathing.a1": "independent",  # 5
@@ -97,7 +102,9 @@ def test_mmse_like_total_with_education() -> None:
 
 def test_registration_scores_the_first_attempt_only() -> None:
     mmse = compile_task("mmse")
-    late = score_session(mmse, {"registration.words": RecordedAnswer("lemon key balloon", attempts=2)})
+    late = score_session(
+        mmse, {"registration.words": RecordedAnswer("lemon key balloon", attempts=2)}
+    )
     assert late.sections["registration"] == 0
 
 
@@ -142,7 +149,9 @@ def test_rehab_per_pose_success_and_hold() -> None:
 
 def test_gds15_counts_depressive_answers() -> None:
     gds = compile_task("gds15")
-    answers = {act.qualified_id: "yes" for c in gds.interaction.components for act in c.directive_acts}
+    answers = {
+        act.qualified_id: "yes" for c in gds.interaction.components for act in c.directive_acts
+    }
     report = score_session(gds, answers)
     # "yes" is the depressive answer to 10 of the 15 items.
     assert report.total == 10

@@ -37,7 +37,10 @@ def test_unknown_field_names_path_and_line() -> None:
 
 
 def test_wrong_value_type_names_the_field() -> None:
-    text = "title: x\nmax_failed_components: many\ncomponents:\n  - id: a\n    acts:\n      - say: hi\n"
+    text = (
+        "title: x\nmax_failed_components: many\n"
+        "components:\n  - id: a\n    acts:\n      - say: hi\n"
+    )
     with pytest.raises(TaskFileError) as error:
         parse_task_text(text)
     assert error.value.yaml_path == "max_failed_components" and error.value.line == 2
@@ -79,7 +82,9 @@ def test_every_problem_is_reported_with_its_line() -> None:
     assert "unknown event 'meteor'" in found[("components[2].events.meteor", 16)]
     assert "unknown behaviour 'sing'" in found[("components[2].events.patient_absent", 16)]
     assert "exactly one of" in found[("components[2].acts[0]", 18)]
-    assert "says nothing about what is correct" in found[("components[2].acts[1].answer.required", 21)]
+    assert (
+        "says nothing about what is correct" in found[("components[2].acts[1].answer.required", 21)]
+    )
 
 
 def test_compile_refuses_a_task_with_errors() -> None:
@@ -120,7 +125,9 @@ def test_the_short_example_from_the_docs_runs() -> None:
 # ------------------------------------------------------------------ random tasks
 
 acts = st.lists(
-    st.sampled_from(["say", "ask", "ask_hint", "do_correct", "say_behavior"]), min_size=1, max_size=4
+    st.sampled_from(["say", "ask", "ask_hint", "do_correct", "say_behavior"]),
+    min_size=1,
+    max_size=4,
 )
 components = st.lists(
     st.tuples(acts, st.booleans(), st.booleans(), st.booleans(), st.integers(0, 2)),
@@ -143,10 +150,17 @@ def _render(spec: list[tuple[list[str], bool, bool, bool, int]], max_failed: int
                 lines += ["      - ask: yes or no?", "        answer: {type: yes_no}"]
                 directive += 1
             elif kind == "ask_hint":
-                lines += ["      - ask: a year?", "        answer: {type: year}", "        hint: a year"]
+                lines += [
+                    "      - ask: a year?",
+                    "        answer: {type: year}",
+                    "        hint: a year",
+                ]
                 directive += 1
             else:
-                lines += ["      - do: stand up", "        answer: {type: detection, required: correct}"]
+                lines += [
+                    "      - do: stand up",
+                    "        answer: {type: detection, required: correct}",
+                ]
                 directive += 1
         if farewell and directive and required:
             lines += ["      - say: thanks", "        farewell: true"]
@@ -154,14 +168,19 @@ def _render(spec: list[tuple[list[str], bool, bool, bool, int]], max_failed: int
             lines.append("    confirm: true")
         lines.append(f"    responses_required: {min(required, directive)}")
         if alternative:
-            lines += [f"  - id: c{index}_alt", f"    alternative_for: c{index}", "    acts:",
-                      "      - ask: again?", "        answer: {type: yes_no}"]
+            lines += [
+                f"  - id: c{index}_alt",
+                f"    alternative_for: c{index}",
+                "    acts:",
+                "      - ask: again?",
+                "        answer: {type: yes_no}",
+            ]
     return "\n".join(lines) + "\n"
 
 
 @settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(components, st.integers(1, 3))
-def test_a_task_that_passes_the_checks_is_solvable(spec, max_failed) -> None:  # noqa: ANN001
+def test_a_task_that_passes_the_checks_is_solvable(spec, max_failed) -> None:
     task, lines = parse_task_text(_render(spec, max_failed))
     if any(issue.is_error for issue in check_task(task, lines=lines)):
         return

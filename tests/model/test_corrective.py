@@ -17,16 +17,20 @@ WRONG = Judgement(plausible=True, correct=False, value="x", points=0)
 IMPLAUSIBLE = Judgement(plausible=False, correct=False, value="x", points=0)
 
 
-def receive(act: str):  # noqa: ANN201 - a predicate on plan steps
+def receive(act: str):
     return lambda step: step.name == "receive-response" and step.args[1] == act
 
 
 def test_unanswered_question_is_repeated_then_fails_and_is_skipped(barthel: CompiledTask) -> None:
     problem, plan = barthel.problem, solve(barthel)
     for repetition in (2, 3):
-        problem, plan = replan_after(barthel, problem, plan, receive("feeding_a1"), PerceptKind.NO_ANSWER)
+        problem, plan = replan_after(
+            barthel, problem, plan, receive("feeding_a1"), PerceptKind.NO_ANSWER
+        )
         assert plan[0] == PlanStep("communicate", ("feeding", "feeding_a1")), repetition
-    problem, plan = replan_after(barthel, problem, plan, receive("feeding_a1"), PerceptKind.NO_ANSWER)
+    problem, plan = replan_after(
+        barthel, problem, plan, receive("feeding_a1"), PerceptKind.NO_ANSWER
+    )
     head = names(plan[:5])
     assert head == [
         "raise-response-failed-event",
@@ -44,7 +48,11 @@ def test_unanswered_question_is_repeated_then_fails_and_is_skipped(barthel: Comp
 def test_event_in_a_question_goes_back_to_the_restoration_point(barthel: CompiledTask) -> None:
     plan = solve(barthel)
     _, replanned = replan_after(
-        barthel, barthel.problem, plan, receive("bathing_a1"), PerceptKind.EVENT,
+        barthel,
+        barthel.problem,
+        plan,
+        receive("bathing_a1"),
+        PerceptKind.EVENT,
         event="patient_absent",
     )
     first = replanned[0]
@@ -72,17 +80,27 @@ def test_implausible_answer_gets_the_hint_then_the_question_again() -> None:
     _, replanned = replan_after(
         gds, gds.problem, plan, receive("bored_a1"), PerceptKind.ANSWER, judgement=IMPLAUSIBLE
     )
-    assert replanned[0] == PlanStep("validate-plausibility-and-hint", ("bored", "bored_a1", "bored_a1_hint"))
+    assert replanned[0] == PlanStep(
+        "validate-plausibility-and-hint", ("bored", "bored_a1", "bored_a1_hint")
+    )
     assert replanned[1] == PlanStep("communicate", ("bored", "bored_a1"))
 
 
 def test_implausible_answer_without_hint_is_asked_again(barthel: CompiledTask) -> None:
     plan = solve(barthel)
     _, replanned = replan_after(
-        barthel, barthel.problem, plan, receive("toilet_a1"), PerceptKind.ANSWER,
+        barthel,
+        barthel.problem,
+        plan,
+        receive("toilet_a1"),
+        PerceptKind.ANSWER,
         judgement=IMPLAUSIBLE,
     )
-    assert names(replanned[:3]) == ["validate-response-plausability", "communicate", "receive-response"]
+    assert names(replanned[:3]) == [
+        "validate-response-plausability",
+        "communicate",
+        "receive-response",
+    ]
     assert replanned[1].args[1] == "toilet_a1"
 
 
@@ -90,7 +108,11 @@ def test_wrong_registration_gets_the_correction_hint() -> None:
     mmse = compile_task("mmse")
     plan = solve(mmse)
     _, replanned = replan_after(
-        mmse, mmse.problem, plan, receive("registration_words"), PerceptKind.ANSWER,
+        mmse,
+        mmse.problem,
+        plan,
+        receive("registration_words"),
+        PerceptKind.ANSWER,
         judgement=WRONG,
     )
     assert replanned[0].name == "validate-correction-and-hint"
@@ -157,13 +179,17 @@ def test_too_many_failed_components_end_the_interaction(corrective: CompiledTask
     assert "raise-max-component-failed-event" in steps
     assert "switch-to-alternative-component" not in steps
     assert steps[-1] == "finish-interaction-call-supervisor"
-    assert "communicate" not in steps[steps.index("raise-max-component-failed-event"):]
+    assert "communicate" not in steps[steps.index("raise-max-component-failed-event") :]
 
 
 def test_the_recipient_can_ask_to_skip_a_question(barthel: CompiledTask) -> None:
     plan = solve(barthel)
     _, replanned = replan_after(
-        barthel, barthel.problem, plan, receive("stairs_a1"), PerceptKind.EVENT,
+        barthel,
+        barthel.problem,
+        plan,
+        receive("stairs_a1"),
+        PerceptKind.EVENT,
         event="skip_requested",
     )
     assert replanned[0] == PlanStep("skip-component", ("stairs", "skip_requested", "ignore"))

@@ -4,7 +4,13 @@ from __future__ import annotations
 
 import re
 
-from hriplan.model import ATTRIBUTE_KIND, AttributeKind, domain_text, list_tasks, load_general_domain
+from hriplan.model import (
+    ATTRIBUTE_KIND,
+    AttributeKind,
+    domain_text,
+    list_tasks,
+    load_general_domain,
+)
 from hriplan.pddl.model import (
     Action,
     And,
@@ -115,8 +121,14 @@ def test_handle_event_and_resume_is_figure_6() -> None:
 
 def test_only_standard_numeric_planning_requirements() -> None:
     domain = load_general_domain()
-    allowed = {":typing", ":fluents", ":numeric-fluents", ":conditional-effects",
-               ":negative-preconditions", ":disjunctive-preconditions"}
+    allowed = {
+        ":typing",
+        ":fluents",
+        ":numeric-fluents",
+        ":conditional-effects",
+        ":negative-preconditions",
+        ":disjunctive-preconditions",
+    }
     assert set(domain.requirements) <= allowed
     assert not domain.constants
     assert all(len(t.parents) == 1 for t in domain.types), "no (either ...) types"

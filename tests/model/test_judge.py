@@ -13,20 +13,28 @@ TODAY = dt.date(2026, 3, 4)  # a Wednesday in spring (northern hemisphere)
 
 
 @pytest.fixture(scope="module")
-def mmse():  # noqa: ANN201
+def mmse():
     return compile_task("mmse")
 
 
 @pytest.mark.parametrize(
     ("text", "value"),
-    [("93", 93), ("ninety three", 93), ("two thousand twenty six", 2026), ("noventa y tres", 93),
-     ("dos mil veintiséis", 2026), ("one hundred", 100), ("banana", None), ("", None)],
+    [
+        ("93", 93),
+        ("ninety three", 93),
+        ("two thousand twenty six", 2026),
+        ("noventa y tres", 93),
+        ("dos mil veintiséis", 2026),
+        ("one hundred", 100),
+        ("banana", None),
+        ("", None),
+    ],
 )
 def test_numbers_in_words(text: str, value: float | None) -> None:
     assert parse_number(text) == value
 
 
-def test_orientation_to_time(mmse) -> None:  # noqa: ANN001
+def test_orientation_to_time(mmse) -> None:
     context = AnswerContext(today=TODAY)
     year = mmse.act_by_id("year.a1")
     assert judge_answer(year, "2026", context).correct
@@ -43,21 +51,21 @@ def test_orientation_to_time(mmse) -> None:  # noqa: ANN001
     assert season_of(dt.date(2026, 1, 10), southern=True) == "summer"
 
 
-def test_place_needs_the_configured_ground_truth(mmse) -> None:  # noqa: ANN001
+def test_place_needs_the_configured_ground_truth(mmse) -> None:
     city = mmse.act_by_id("city.a1")
     unconfigured = judge_answer(city, "Madrid", AnswerContext())
     assert unconfigured.plausible and not unconfigured.correct
     assert judge_answer(city, "madrid", AnswerContext(place={"city": "Madrid"})).correct
 
 
-def test_serial_sevens_use_the_previous_answer(mmse) -> None:  # noqa: ANN001
+def test_serial_sevens_use_the_previous_answer(mmse) -> None:
     s1, s2 = mmse.act_by_id("attention.s1"), mmse.act_by_id("attention.s2")
     assert judge_answer(s1, "93").correct
     assert judge_answer(s2, "85", AnswerContext(previous={"attention.s1": 92})).correct
     assert not judge_answer(s2, "86", AnswerContext(previous={"attention.s1": 92})).correct
 
 
-def test_registration_and_recall(mmse) -> None:  # noqa: ANN001
+def test_registration_and_recall(mmse) -> None:
     registration = mmse.act_by_id("registration.words")
     full = judge_answer(registration, "lemon, key, balloon")
     assert full.correct and full.points == 3

@@ -30,9 +30,7 @@ def test_nominal_plan_visits_every_component_and_act_in_order(name: str) -> None
     assert plan[-1].name == "finish-interaction-ok"
     said = [step.args[1] for step in plan if step.name.startswith("communicate")]
     expected = [
-        act.name
-        for component in compiled.interaction.nominal_components
-        for act in component.acts
+        act.name for component in compiled.interaction.nominal_components for act in component.acts
     ]
     assert said == expected
     ended = [step.args[0] for step in plan if step.name == "end-component-interaction"]
@@ -50,10 +48,19 @@ def test_barthel_nominal_plan_is_comparable_to_the_papers() -> None:
     assert len(plan) == 107
     assert names(plan[:14]) == [
         "configure-interaction",
-        "communicate", "communicate", "end-component-interaction",
-        "communicate", "communicate", "communicate", "communicate", "communicate",
-        "communicate", "receive-response", "validate-response-plausability",
-        "communicate", "end-component-interaction",
+        "communicate",
+        "communicate",
+        "end-component-interaction",
+        "communicate",
+        "communicate",
+        "communicate",
+        "communicate",
+        "communicate",
+        "communicate",
+        "receive-response",
+        "validate-response-plausability",
+        "communicate",
+        "end-component-interaction",
     ]
 
 

@@ -19,8 +19,8 @@ task_app = typer.Typer(
 def list_command() -> None:
     """List the shipped tasks (usable by name wherever a task file is expected)."""
     from hriplan.model import list_tasks, load_task
-    from hriplan.model.interaction import pick_text
     from hriplan.model.compiler import normalize_texts
+    from hriplan.model.interaction import pick_text
 
     for name in list_tasks():
         task = load_task(name)
@@ -57,7 +57,8 @@ def check_command(
 def compile_command(
     task: Annotated[str, typer.Argument(help="A task file, or the name of a shipped task.")],
     output: Annotated[
-        Path | None, typer.Option("-o", "--output", help="Write the problem here (default: stdout).")
+        Path | None,
+        typer.Option("-o", "--output", help="Write the problem here (default: stdout)."),
     ] = None,
     lang: Annotated[str, typer.Option("--lang", help="Language of the session.")] = "en",
 ) -> None:

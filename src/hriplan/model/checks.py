@@ -16,7 +16,7 @@ from typing import Literal
 from hriplan.errors import TaskFileError
 from hriplan.model.loading import LineMap, format_yaml_path
 from hriplan.model.standard import FLOW_EVENTS, STANDARD_BEHAVIORS, STANDARD_EVENTS
-from hriplan.model.taskfile import ActSpec, ComponentSpec, HintSpec, TaskFile, Text
+from hriplan.model.taskfile import ActSpec, Band, ComponentSpec, HintSpec, TaskFile, Text
 
 Severity = Literal["error", "warning"]
 PathParts = tuple[str | int, ...]
@@ -135,9 +135,7 @@ def check_task(task: TaskFile, lines: LineMap | None = None) -> list[TaskIssue]:
     nominal_ids = {c.id for c in task.components if c.alternative_for is None}
     alternatives = Counter(c.alternative_for for c in task.components if c.alternative_for)
     if not nominal_ids:
-        out.error(
-            ("components",), "every component is an alternative", "add a nominal component"
-        )
+        out.error(("components",), "every component is an alternative", "add a nominal component")
     seen: set[str] = set()
     for index, component in enumerate(task.components):
         path: PathParts = ("components", index)
@@ -175,14 +173,14 @@ def check_task(task: TaskFile, lines: LineMap | None = None) -> list[TaskIssue]:
                     "keep one alternative per component",
                 )
         check_text(component.title, (*path, "title"), "the component title")
-        for event_id, behavior in component.events.items():
+        for event_id, behavior_id in component.events.items():
             if event_id not in events:
                 out.error(
                     (*path, "events", event_id),
                     f"unknown event {event_id!r}",
                     f"declare it under `events:` or use one of: {', '.join(sorted(events))}",
                 )
-            check_behavior(behavior, (*path, "events", event_id))
+            check_behavior(behavior_id, (*path, "events", event_id))
         _check_component(out, component, path, check_behavior, check_text)
 
     _check_references(out, task)
@@ -230,7 +228,9 @@ def _check_component(
                 )
             if act.hint is not None:
                 out.warning(
-                    (*act_path, "hint"), "a hint on a `say` act is never used", "move it to the question"
+                    (*act_path, "hint"),
+                    "a hint on a `say` act is never used",
+                    "move it to the question",
                 )
             continue
         directive_positions.append(index)
@@ -251,7 +251,9 @@ def _check_component(
         )
     if farewells:
         first = farewells[0]
-        if first in directive_positions or (directive_positions and first < directive_positions[-1]):
+        if first in directive_positions or (
+            directive_positions and first < directive_positions[-1]
+        ):
             out.error(
                 (*path, "acts", first, "farewell"),
                 "the farewell must come after every question of the component",
@@ -328,10 +330,15 @@ def _check_answer(
             "a pose answer needs the target pose",
             "add `pose:` with left/right joint angles and hold_s",
         )
-    if answer.required == "correct" and answer.correct is None and answer.type not in (
-        "detection",
-        "motor",
-        "pose",
+    if (
+        answer.required == "correct"
+        and answer.correct is None
+        and answer.type
+        not in (
+            "detection",
+            "motor",
+            "pose",
+        )
     ):
         out.error(
             (*apath, "required"),
@@ -361,7 +368,8 @@ def _check_references(out: _Collector, task: TaskFile) -> None:
             if correct.recall_of is not None:
                 source = _find_act(task, _qualify(correct.recall_of, component.id))
                 if source is not None and (
-                    source.answer is None or source.answer.correct is None
+                    source.answer is None
+                    or source.answer.correct is None
                     or source.answer.correct.words is None
                 ):
                     out.error(
@@ -409,10 +417,10 @@ def _check_scoring(out: _Collector, task: TaskFile) -> None:
                         "write `component.act` with ids set on those acts",
                     )
     for field_name in ("bands", "rating_bands"):
-        bands: Sequence[object] = getattr(scoring, field_name)
+        bands: Sequence[Band] = getattr(scoring, field_name)
         previous_max: float | None = None
         for index, band in enumerate(bands):
-            low, high = getattr(band, "min"), getattr(band, "max")
+            low, high = band.min, band.max
             if low > high:
                 out.error(
                     ("scoring", field_name, index),

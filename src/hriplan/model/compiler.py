@@ -115,13 +115,13 @@ def resolve_interaction(task: TaskFile, domain: Domain | None = None) -> Interac
 
     behaviors: dict[str, Behavior] = {}
     behavior_specs = {**STANDARD_BEHAVIORS, **task.behaviors}
-    for behavior_id, spec in behavior_specs.items():
+    for behavior_id, behavior_spec in behavior_specs.items():
         behaviors[behavior_id] = Behavior(
             name=namer(behavior_id, "behavior"),
-            description=spec.description or "",
-            texts=normalize_texts(spec.say, languages),
-            command=spec.command or behavior_id,
-            args=dict(spec.args),
+            description=behavior_spec.description or "",
+            texts=normalize_texts(behavior_spec.say, languages),
+            command=behavior_spec.command or behavior_id,
+            args=dict(behavior_spec.args),
         )
 
     def behavior_name(behavior_id: str, path: str) -> str:
@@ -149,19 +149,19 @@ def resolve_interaction(task: TaskFile, domain: Domain | None = None) -> Interac
             behavior_name(behavior_id, f"events.{event_id}.behavior"),
             description,
         )
-    for event_id, spec in {**STANDARD_EVENTS, **task.events}.items():
+    for event_id, event_spec in {**STANDARD_EVENTS, **task.events}.items():
         if event_id in FLOW_EVENTS:
             continue
         events[event_id] = Event(
             namer(event_id, "event"),
-            spec.kind,
-            behavior_name(spec.behavior, f"events.{event_id}.behavior"),
-            spec.description or "",
+            event_spec.kind,
+            behavior_name(event_spec.behavior, f"events.{event_id}.behavior"),
+            event_spec.description or "",
         )
 
     nominal = [c for c in task.components if c.alternative_for is None]
     positions = {c.id: index for index, c in enumerate(nominal)}
-    specs_by_id = {c.id: c for c in task.components}
+    {c.id: c for c in task.components}
     alternative_of: dict[str, str] = {}
     for index, spec in enumerate(task.components):
         if spec.alternative_for is not None:
@@ -289,8 +289,8 @@ def _resolve_component(
             continue
         act_id = act.id or _auto_id(kind, counters, before_first, after_last)
         directive = kind in ("ask", "do")
-        required = act.answer.required if act.answer is not None else None
-        requires_correct = directive and required == "correct"
+        required_kind = act.answer.required if act.answer is not None else None
+        requires_correct = directive and required_kind == "correct"
         if act.restoration_point is not None:
             restoration = act.restoration_point
         else:
@@ -594,7 +594,9 @@ def compile_task(
         )
     interaction = resolve_interaction(task, domain)
     problem = build_problem(interaction, domain)
-    return CompiledTask(task=task, interaction=interaction, domain=domain, problem=problem, lang=lang)
+    return CompiledTask(
+        task=task, interaction=interaction, domain=domain, problem=problem, lang=lang
+    )
 
 
 def describe_texts(texts: Mapping[str, tuple[str, ...]], lang: str) -> str:

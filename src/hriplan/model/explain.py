@@ -52,9 +52,10 @@ def describe_step(compiled: CompiledTask, step: PlanStep, said: Counter[str], la
     if name in ("validate-plausibility-and-hint", "validate-correction-and-hint"):
         hint = compiled.act(args[2])
         said[hint.name] += 1
-        behavior = f"  + behaviour {compiled.behavior(hint.behavior).name}" if hint.behavior else ""
+        shown = f"  + behaviour {compiled.behavior(hint.behavior).name}" if hint.behavior else ""
         what = "plausible" if "plausibility" in name else "correct"
-        return f'  answer not {what}: robot gives a hint: "{hint.text(lang, said[hint.name])}"{behavior}'
+        spoken = hint.text(lang, said[hint.name])
+        return f'  answer not {what}: robot gives a hint: "{spoken}"{shown}'
     if name == "offer-confirmation":
         return "robot repeats the answer and asks to confirm it"
     if name == "receive-confirmation":

@@ -58,7 +58,8 @@ _NO = {"no", "n", "nope", "not", "false", "nunca", "never"}
 
 _MONTHS = {
     "en": "january february march april may june july august september october november december",
-    "es": "enero febrero marzo abril mayo junio julio agosto septiembre octubre noviembre diciembre",
+    "es": "enero febrero marzo abril mayo junio julio agosto septiembre octubre noviembre "
+    "diciembre",
 }
 _WEEKDAYS = {
     "en": "monday tuesday wednesday thursday friday saturday sunday",
@@ -77,21 +78,83 @@ _SEASONS = {
 }
 
 _UNITS = {
-    "zero": 0, "one": 1, "two": 2, "three": 3, "four": 4, "five": 5, "six": 6, "seven": 7,
-    "eight": 8, "nine": 9, "ten": 10, "eleven": 11, "twelve": 12, "thirteen": 13,
-    "fourteen": 14, "fifteen": 15, "sixteen": 16, "seventeen": 17, "eighteen": 18,
-    "nineteen": 19, "twenty": 20, "thirty": 30, "forty": 40, "fifty": 50, "sixty": 60,
-    "seventy": 70, "eighty": 80, "ninety": 90,
-    "cero": 0, "uno": 1, "un": 1, "una": 1, "dos": 2, "tres": 3, "cuatro": 4, "cinco": 5,
-    "seis": 6, "siete": 7, "ocho": 8, "nueve": 9, "diez": 10, "once": 11, "doce": 12,
-    "trece": 13, "catorce": 14, "quince": 15, "dieciseis": 16, "diecisiete": 17,
-    "dieciocho": 18, "diecinueve": 19, "veinte": 20, "veintiuno": 21, "veintidos": 22,
-    "veintitres": 23, "veinticuatro": 24, "veinticinco": 25, "veintiseis": 26,
-    "veintisiete": 27, "veintiocho": 28, "veintinueve": 29, "treinta": 30, "cuarenta": 40,
-    "cincuenta": 50, "sesenta": 60, "setenta": 70, "ochenta": 80, "noventa": 90,
-    "cien": 100, "ciento": 100, "doscientos": 200, "trescientos": 300,
-    "cuatrocientos": 400, "quinientos": 500, "seiscientos": 600, "setecientos": 700,
-    "ochocientos": 800, "novecientos": 900,
+    "zero": 0,
+    "one": 1,
+    "two": 2,
+    "three": 3,
+    "four": 4,
+    "five": 5,
+    "six": 6,
+    "seven": 7,
+    "eight": 8,
+    "nine": 9,
+    "ten": 10,
+    "eleven": 11,
+    "twelve": 12,
+    "thirteen": 13,
+    "fourteen": 14,
+    "fifteen": 15,
+    "sixteen": 16,
+    "seventeen": 17,
+    "eighteen": 18,
+    "nineteen": 19,
+    "twenty": 20,
+    "thirty": 30,
+    "forty": 40,
+    "fifty": 50,
+    "sixty": 60,
+    "seventy": 70,
+    "eighty": 80,
+    "ninety": 90,
+    "cero": 0,
+    "uno": 1,
+    "un": 1,
+    "una": 1,
+    "dos": 2,
+    "tres": 3,
+    "cuatro": 4,
+    "cinco": 5,
+    "seis": 6,
+    "siete": 7,
+    "ocho": 8,
+    "nueve": 9,
+    "diez": 10,
+    "once": 11,
+    "doce": 12,
+    "trece": 13,
+    "catorce": 14,
+    "quince": 15,
+    "dieciseis": 16,
+    "diecisiete": 17,
+    "dieciocho": 18,
+    "diecinueve": 19,
+    "veinte": 20,
+    "veintiuno": 21,
+    "veintidos": 22,
+    "veintitres": 23,
+    "veinticuatro": 24,
+    "veinticinco": 25,
+    "veintiseis": 26,
+    "veintisiete": 27,
+    "veintiocho": 28,
+    "veintinueve": 29,
+    "treinta": 30,
+    "cuarenta": 40,
+    "cincuenta": 50,
+    "sesenta": 60,
+    "setenta": 70,
+    "ochenta": 80,
+    "noventa": 90,
+    "cien": 100,
+    "ciento": 100,
+    "doscientos": 200,
+    "trescientos": 300,
+    "cuatrocientos": 400,
+    "quinientos": 500,
+    "seiscientos": 600,
+    "setecientos": 700,
+    "ochocientos": 800,
+    "novecientos": 900,
 }
 _SCALES = {"hundred": 100, "thousand": 1000, "mil": 1000}
 _FILLERS = {"and", "y", "a", "el", "la", "the", "is", "es", "it", "its", "number"}
@@ -198,7 +261,9 @@ def _expected(
             base = correct.start
         if base is None:
             return None, "the previous answer"
-        return float(base) - correct.previous_minus, f"previous answer minus {correct.previous_minus:g}"
+        return float(
+            base
+        ) - correct.previous_minus, f"previous answer minus {correct.previous_minus:g}"
     if correct.value is not None:
         return correct.value, "the configured value"
     return None
@@ -212,7 +277,9 @@ def _points_for(answer: AnswerSpec, value: Any, correct: bool) -> float:
     return 0.0
 
 
-def judge_answer(act: CommunicativeAct, raw_answer: Any, context: AnswerContext | None = None) -> Judgement:
+def judge_answer(
+    act: CommunicativeAct, raw_answer: Any, context: AnswerContext | None = None
+) -> Judgement:
     """Judge ``raw_answer`` to ``act`` (None or an empty text means no answer)."""
     context = context or AnswerContext()
     answer = act.answer
@@ -232,7 +299,9 @@ def judge_answer(act: CommunicativeAct, raw_answer: Any, context: AnswerContext 
     return judgement
 
 
-def _judge(answer: AnswerSpec, act: CommunicativeAct, raw: Any, context: AnswerContext) -> Judgement:
+def _judge(
+    answer: AnswerSpec, act: CommunicativeAct, raw: Any, context: AnswerContext
+) -> Judgement:
     lang = context.lang
     kind = answer.type
     correct_spec = answer.correct
@@ -250,11 +319,17 @@ def _judge(answer: AnswerSpec, act: CommunicativeAct, raw: Any, context: AnswerC
     if kind in ("number", "year", "day_of_month"):
         number = parse_number(raw)
         low = answer.min if answer.min is not None else {"year": 1900, "day_of_month": 1}.get(kind)
-        high = answer.max if answer.max is not None else {"year": 2200, "day_of_month": 31}.get(kind)
-        if number is None or (low is not None and number < low) or (high is not None and number > high):
+        high = (
+            answer.max if answer.max is not None else {"year": 2200, "day_of_month": 31}.get(kind)
+        )
+        if (
+            number is None
+            or (low is not None and number < low)
+            or (high is not None and number > high)
+        ):
             return Judgement(False, False, raw, 0.0, f"not a plausible {kind.replace('_', ' ')}")
-        value = int(number) if number.is_integer() else number
-        return _compare(answer, act, value, context, f"{value}")
+        number_value: float = int(number) if number.is_integer() else number
+        return _compare(answer, act, number_value, context, f"{number_value}")
     if kind in ("month", "weekday"):
         table = _MONTHS if kind == "month" else _WEEKDAYS
         index = _word_index(raw, table)
@@ -279,7 +354,9 @@ def _judge(answer: AnswerSpec, act: CommunicativeAct, raw: Any, context: AnswerC
         if kind == "sentence":
             minimum = correct_spec.min_words if correct_spec and correct_spec.min_words else 3
             ok = len(text.split()) >= minimum
-            return Judgement(True, ok, text, _points_for(answer, text, ok), f"{len(text.split())} words")
+            return Judgement(
+                True, ok, text, _points_for(answer, text, ok), f"{len(text.split())} words"
+            )
         return _compare_text(answer, act, text, context)
     if kind == "words":
         return _judge_words(answer, act, raw, context)
@@ -347,7 +424,9 @@ def _compare(
     if expected is None or expected[0] is None:
         return Judgement(True, False, value, 0.0, f"{shown}; no ground truth configured")
     truth, what = expected
-    ok = value == truth or (isinstance(truth, float) and isinstance(value, int | float) and value == truth)
+    ok = value == truth or (
+        isinstance(truth, float) and isinstance(value, int | float) and value == truth
+    )
     return Judgement(True, ok, value, _points_for(answer, value, ok), f"{shown} vs {what} {truth}")
 
 
@@ -365,7 +444,9 @@ def _compare_text(
         word = spec.reversed_word
         target = word if isinstance(word, str) else word.get(context.lang) or word.get("en", "")
         ok = text.replace(" ", "") == normalize(target)[::-1]
-        return Judgement(True, ok, text, _points_for(answer, text, ok), f"{text} vs {target} backwards")
+        return Judgement(
+            True, ok, text, _points_for(answer, text, ok), f"{text} vs {target} backwards"
+        )
     expected = _expected(spec, act, context)
     if expected is None or expected[0] is None:
         return Judgement(True, False, text, 0.0, "no ground truth configured")
@@ -385,7 +466,11 @@ def _judge_words(
     if spec is not None and spec.words is not None:
         targets = target_words(answer, context.lang)
     elif spec is not None and spec.recall_of is not None:
-        key = spec.recall_of if "." in spec.recall_of else f"{act.qualified_id.split('.')[0]}.{spec.recall_of}"
+        key = (
+            spec.recall_of
+            if "." in spec.recall_of
+            else f"{act.qualified_id.split('.')[0]}.{spec.recall_of}"
+        )
         targets = tuple(context.targets.get(key, ()))
     if not targets:
         return Judgement(True, True, words, 0.0, "words")
@@ -437,10 +522,16 @@ def judge_pose(pose: PoseSpec, raw: Any, answer: AnswerSpec | None = None) -> Ju
     wrong = [side for side, ok in results.items() if not ok]
     wrong_arm = None if not wrong else ("both" if len(wrong) == 2 else wrong[0])
     correct = not wrong and held >= pose.hold_s
-    value = {"left_ok": results["left"], "right_ok": results["right"], "held_s": held,
-             "wrong_arm": wrong_arm}
+    value = {
+        "left_ok": results["left"],
+        "right_ok": results["right"],
+        "held_s": held,
+        "wrong_arm": wrong_arm,
+    }
     points = 1.0 if correct else 0.0
     if answer is not None and isinstance(answer.points, int | float):
         points = float(answer.points) if correct else 0.0
-    detail = "pose right" if correct else (f"wrong arm: {wrong_arm}" if wrong_arm else f"held {held:g}s")
+    detail = (
+        "pose right" if correct else (f"wrong arm: {wrong_arm}" if wrong_arm else f"held {held:g}s")
+    )
     return Judgement(True, correct, value, points, detail)

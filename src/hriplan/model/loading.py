@@ -91,9 +91,9 @@ def _clean_loc(loc: Sequence[Any]) -> list[str | int]:
     for part in loc:
         if isinstance(part, int):
             cleaned.append(part)
-        elif isinstance(part, str) and ("[" in part or part in {"str", "int", "float", "bool"}):
-            continue
-        elif isinstance(part, str) and part.endswith("Spec") and part[:1].isupper():
+        elif (
+            isinstance(part, str) and ("[" in part or part in {"str", "int", "float", "bool"})
+        ) or (isinstance(part, str) and part.endswith("Spec") and part[:1].isupper()):
             continue
         else:
             cleaned.append(str(part))
@@ -185,7 +185,9 @@ def load_task_with_lines(path_or_name: str | Path) -> tuple[TaskFile, LineMap]:
     try:
         text = path.read_text(encoding="utf-8")
     except OSError as error:
-        raise TaskFileError(f"cannot read the task file: {error.strerror}", file=str(path)) from None
+        raise TaskFileError(
+            f"cannot read the task file: {error.strerror}", file=str(path)
+        ) from None
     return parse_task_text(text, file=str(path))
 
 

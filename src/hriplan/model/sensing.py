@@ -61,6 +61,8 @@ def problem_from_state(
     init_atoms = tuple(sorted(set(atoms), key=lambda a: (a.predicate, a.args)))
     init_numeric = tuple(
         NumericInit(fluent, float(value))
-        for fluent, value in sorted(fluents.items(), key=lambda item: (item[0].function, item[0].args))
+        for fluent, value in sorted(
+            fluents.items(), key=lambda item: (item[0].function, item[0].args)
+        )
     )
     return replace(problem, init_atoms=init_atoms, init_numeric=init_numeric)

@@ -13,13 +13,21 @@ SKIP_REQUESTED: Final = "skip_requested"
 
 STANDARD_EVENTS: Final[dict[str, EventSpec]] = {
     "patient_absent": EventSpec(
-        behavior="call_patient", description="The robot no longer detects the person."
+        behavior="call_patient",
+        kind="interrupt",
+        description="The robot no longer detects the person.",
     ),
     "doctor_needed": EventSpec(
-        behavior="call_doctor", description="The person asks for help or the clinician."
+        behavior="call_doctor",
+        kind="interrupt",
+        description="The person asks for help or the clinician.",
     ),
-    "low_battery": EventSpec(behavior="pause_for_charging", description="Battery very low."),
-    "stop_pressed": EventSpec(behavior="wait_resume", description="The pause button was pressed."),
+    "low_battery": EventSpec(
+        behavior="pause_for_charging", kind="interrupt", description="Battery very low."
+    ),
+    "stop_pressed": EventSpec(
+        behavior="wait_resume", kind="interrupt", description="The pause button was pressed."
+    ),
     SKIP_REQUESTED: EventSpec(
         behavior="ignore", kind="skip", description="The person asks to skip this item."
     ),

@@ -80,8 +80,8 @@ class PoseSpec(StrictModel):
 
     left: PoseArm = Field(default_factory=PoseArm)
     right: PoseArm = Field(default_factory=PoseArm)
-    tolerance_deg: float = Field(20, gt=0)
-    hold_s: float = Field(5, gt=0)
+    tolerance_deg: float = Field(default=20, gt=0)
+    hold_s: float = Field(default=5, gt=0)
 
 
 class CorrectSpec(StrictModel):
@@ -96,17 +96,21 @@ class CorrectSpec(StrictModel):
     words: dict[str, list[str]] | list[str] | None = Field(
         None, description="Target words (registration); one point each."
     )
-    recall_of: str | None = Field(None, description="Act id whose target words are recalled.")
+    recall_of: str | None = Field(
+        default=None, description="Act id whose target words are recalled."
+    )
     previous_minus: float | None = Field(
         None, description="Serial subtraction: correct when previous answer minus this."
     )
-    start: float | None = Field(None, description="The value before the first subtraction.")
+    start: float | None = Field(default=None, description="The value before the first subtraction.")
     previous_act: str | None = Field(
         None, description="Act id whose answer the subtraction starts from."
     )
     reversed_word: dict[str, str] | str | None = None
     done: bool | None = None
-    min_words: int | None = Field(None, description="Sentence: the fewest words that count.")
+    min_words: int | None = Field(
+        default=None, description="Sentence: the fewest words that count."
+    )
 
 
 class AnswerSpec(StrictModel):
@@ -124,8 +128,8 @@ class AnswerSpec(StrictModel):
         description="What the flow requires before going on: a plausible answer (default) "
         "or a correct one (asked again, with the hint, until correct).",
     )
-    min: float | None = Field(None, description="Smallest plausible number.")
-    max: float | None = Field(None, description="Largest plausible number.")
+    min: float | None = Field(default=None, description="Smallest plausible number.")
+    max: float | None = Field(default=None, description="Largest plausible number.")
     pose: PoseSpec | None = None
     max_seconds: float | None = Field(
         None, description="Detection: time the robot waits for it (the low level's timeout)."
@@ -149,7 +153,9 @@ class ActSpec(StrictModel):
     do: Text | None = None
     answer: AnswerSpec | None = None
     hint: Text | HintSpec | None = None
-    behavior: str | None = Field(None, description="Behaviour run during the act (video, pose).")
+    behavior: str | None = Field(
+        default=None, description="Behaviour run during the act (video, pose)."
+    )
     max_repetitions: Annotated[int, Field(ge=1)] | None = None
     restoration_point: bool | None = None
     read_options: bool | None = Field(
@@ -168,11 +174,11 @@ class ComponentSpec(StrictModel):
 
     id: str
     title: Text | None = None
-    section: str | None = Field(None, description="Scoring group (defaults to the id).")
+    section: str | None = Field(default=None, description="Scoring group (defaults to the id).")
     acts: list[ActSpec] = Field(min_length=1)
     responses_required: Annotated[int, Field(ge=0)] | None = None
     max_failed_responses: Annotated[int, Field(ge=1)] | None = None
-    confirm: bool = Field(False, description="Ask the recipient to confirm the answer.")
+    confirm: bool = Field(default=False, description="Ask the recipient to confirm the answer.")
     alternative_for: str | None = Field(
         None, description="This component is only used when that component fails."
     )
@@ -186,7 +192,7 @@ class EventSpec(StrictModel):
 
     behavior: str
     kind: Literal["interrupt", "skip"] = Field(
-        "interrupt",
+        default="interrupt",
         description="interrupt: handle, then resume or go back; skip: skip the component.",
     )
     description: str | None = None
@@ -203,16 +209,16 @@ class BehaviorSpec(StrictModel):
 
 class Defaults(StrictModel):
     max_repetitions: Annotated[int, Field(ge=1)] = Field(
-        3, description="Times a question (ask/do act) may be said before it fails."
+        default=3, description="Times a question (ask/do act) may be said before it fails."
     )
     say_max_repetitions: Annotated[int, Field(ge=1)] = Field(
-        5,
+        default=5,
         description="Times a say act may be said: once in the nominal flow, again only after "
         "an event sends the interaction back to a restoration point before it.",
     )
     read_options: bool = False
     restoration_point: Literal["question", "first", "none"] = Field(
-        "question",
+        default="question",
         description="question: after an event, ask the interrupted question again (every "
         "question and the component's first act are restoration points); first: restart the "
         "component; none: resume where it was.",
@@ -268,12 +274,12 @@ class TaskFile(StrictModel):
     languages: list[str] = Field(default_factory=lambda: ["en"], min_length=1)
     disclaimer: Text | None = None
     max_failed_components: Annotated[int, Field(ge=1)] = 3
-    defaults: Defaults = Field(default_factory=Defaults)
+    defaults: Defaults = Defaults()
     events: dict[str, EventSpec] = Field(default_factory=dict)
     behaviors: dict[str, BehaviorSpec] = Field(default_factory=dict)
     components: list[ComponentSpec] = Field(min_length=1)
     scoring: ScoringSpec = Field(default_factory=ScoringSpec)
-    source_file: str | None = Field(None, exclude=True, description="Set by the loader.")
+    source_file: str | None = Field(default=None, exclude=True, description="Set by the loader.")
 
 
 def task_json_schema() -> dict[str, Any]:
