@@ -32,6 +32,7 @@ from __future__ import annotations
 import bisect
 import heapq
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 from hriplan.planner.task import (
@@ -136,6 +137,13 @@ class RelaxedPlanHeuristic:
             actions.append(_RelaxedAction(-1, self._props(disjunct), (self.goal_prop,), None))
         self._sort_families()
         self._contributions(actions)
+        # numeric goals, to check the relaxed plan's net numeric effect on them
+        self.goal_members: tuple[tuple[int, int], ...] = ()
+        if len(task.goal) == 1:
+            self.goal_members = tuple(
+                self.prop_family[p] for p in actions[-1].pre if p in self.prop_family
+            )
+        self._deltas: dict[int, tuple[tuple[int, float], ...]] = {}
         self.actions = actions
         self.n_props = self._next_prop
         pre_of: list[list[int]] = [[] for _ in range(self.n_props)]
@@ -216,7 +224,46 @@ class RelaxedPlanHeuristic:
                 self.prop_family[prop] = (index, position)
         del self._pending_members
 
+    def _constant_deltas(self, action_index: int) -> tuple[tuple[int, float], ...]:
+        found = self._deltas.get(action_index)
+        if found is None:
+            found = tuple(
+                (a.var, a.expr.value if a.op == "increase" else -a.expr.value)
+                for a in self.task.actions[action_index].effect.numeric
+                if a.op in ("increase", "decrease") and isinstance(a.expr, Const)
+            )
+            self._deltas[action_index] = found
+        return found
+
+    def _goal_interference(self, counts: dict[int, int], values: Sequence[float]) -> float:
+        """Repetitions still missing for numeric goals once the relaxed plan's constant
+        increments and decrements are all applied (the relaxation ignores that raising
+        one counter can break a goal that held, as in chains ``x1 < x2 < x3``)."""
+        deltas: dict[int, float] = {}
+        for parent, reps in counts.items():
+            for var, delta in self._constant_deltas(parent):
+                deltas[var] = deltas.get(var, 0.0) + delta * reps
+        if not deltas:
+            return 0.0
+        changed = list(values)
+        for var, delta in deltas.items():
+            changed[var] += delta
+        penalty = 0.0
+        for index, position in self.goal_members:
+            family = self.families[index]
+            if not family.variables & deltas.keys():
+                continue
+            total = family.expr.evaluate(changed) + family.constants[position]
+            strict = family.stricts[position]
+            if total > 0 or (total == 0 and not strict):
+                continue
+            best = self.best_delta[index]
+            if best > 0:
+                penalty += _repetitions(-total, best, strict)
+        return penalty
+
     def _contributions(self, actions: list[_RelaxedAction]) -> None:
+        self.best_delta = [0.0] * len(self.families)
         by_var: dict[int, list[int]] = {}
         for index, family in enumerate(self.families):
             for var in sorted(family.variables):
@@ -250,6 +297,9 @@ class RelaxedPlanHeuristic:
                 else:
                     dynamic.append(index)
             ra.increments = tuple(increments)
+            for index, delta in increments:
+                if delta > self.best_delta[index]:
+                    self.best_delta[index] = delta
             ra.assignments = tuple(assignments)
             ra.dynamic = tuple(dynamic)
 
@@ -433,7 +483,7 @@ class RelaxedPlanHeuristic:
             if family_position is not None:
                 schedule(family_position[0])
         del changed_values
-        return self._extract(level, supporter, repetitions, ra_level, level0_actions)
+        return self._extract(level, supporter, repetitions, ra_level, level0_actions, values)
 
     def _extract(
         self,
@@ -442,6 +492,7 @@ class RelaxedPlanHeuristic:
         repetitions: dict[int, int],
         ra_level: list[float],
         level0_actions: list[int],
+        values: Sequence[float],
     ) -> Evaluation:
         actions = self.actions
         counts: dict[int, int] = {}
@@ -467,6 +518,8 @@ class RelaxedPlanHeuristic:
                     marked.add(q)
                     stack.append(q)
         value = float(sum(counts.values()))
+        if self.goal_members:
+            value += self._goal_interference(counts, values)
         subgoal_positions: dict[int, int] = {}  # family -> easiest subgoal position
         for p in subgoals:
             fp = self.prop_family.get(p)
