@@ -67,10 +67,9 @@ def test_barthel_session_answered_on_the_tablet_is_scored_on_the_console(
         component = live.component
         shown = dict(steps.options_shown(tablet))
         assert choices[component] in shown, (component, shown)
-        if not answered:
-            steps.screenshot(tablet, screens, "tablet-question")
-            steps.screenshot(console, screens, "console-live")
         steps.tap(tablet, choices[component])
+        if not answered:  # after the tap: the listen timeout is short
+            steps.screenshot(console, screens, "console-live")
         answered[component] = choices[component]
     assert steps.wait_final(console) == "finished"
     assert answered == choices
@@ -89,7 +88,7 @@ def test_barthel_session_answered_on_the_tablet_is_scored_on_the_console(
     assert "P-0001" in (report.text_content("main") or "")
     assert report.locator("#answers tbody tr").count() == 10
     steps.screenshot(report, screens, "report")
-    assert len(list(screens.glob("*.png"))) == 5
+    assert len(list(screens.glob("*.png"))) == 4
     assert steps.score_shown(console) == str(expected_total)
     assert console.text_content("#score-band")
     assert steps.score_shown(report) == str(expected_total)
@@ -139,6 +138,7 @@ def test_patient_absent_is_recovered(
     assert steps.next_turn(tablet) == "listen"
     component = live.component
     console.click("#inject-absent")
+    steps.screenshot(tablet, tmp_path / "screens", "tablet-question")  # nobody answers
     # The robot's recovery: it calls the patient back, then asks the item again.
     tablet.wait_for_function(
         "document.getElementById('act-text').textContent.includes('come back')",

@@ -10,10 +10,11 @@ so the driver ends the session with its safe stop.
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import hashlib
 import os
 import time
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -135,7 +136,6 @@ async def run_session(live: LiveSession) -> Outcome:
         default_limits,
         end_record,
         new_core,
-        score,
         session_header,
     )
     from hriplan.planner.backends import get_planner
@@ -172,9 +172,9 @@ async def run_session(live: LiveSession) -> Outcome:
         live.core = core
         live.compiled = prepared.compiled
         drive = await run_realtime(core, backend)
-        scores = score(prepared, core.answers)
+        scores = clinical_scores(prepared, core.answers, live.language)
         if scores is None:
-            # hriplan.clinical has no scorer yet: sum the option points the task file gives.
+            # No hriplan.clinical scorer installed: sum the option points of the task file.
             scores = catalog.option_sum_score(
                 live.task_yaml, live.language, [(a.component, a.value) for a in core.answers]
             )
@@ -236,10 +236,47 @@ def _item_points(items: Any) -> dict[str, Any]:
             for key, value in items.items()
         }
     points: dict[str, Any] = {}
-    if isinstance(items, list):
+    if isinstance(items, list | tuple):
         for item in items:
             if isinstance(item, Mapping):
                 key = item.get("component") or item.get("id") or item.get("item")
-                if key is not None:
-                    points[str(key)] = item.get("points", item.get("score"))
+                value = item.get("points", item.get("score"))
+                if key is not None and isinstance(value, int | float):
+                    # A component with several scored acts (MMSE-like) adds them up.
+                    total = float(points.get(str(key)) or 0) + float(value)
+                    points[str(key)] = _plain_number(total)
     return points
+
+
+def clinical_scores(prepared: Any, answers: Sequence[Any], lang: str) -> dict[str, Any] | None:
+    """Score the executor's answers with ``hriplan.clinical.score_session``.
+
+    The last usable answer of each act counts (keyed ``component.act``, with its attempt);
+    acts never answered are the report's ``unanswered``. ``None`` if the scorer is absent.
+    """
+    try:
+        from hriplan.clinical import RecordedAnswer, score_session
+    except ImportError:
+        return None
+    compiled = prepared.compiled
+    recorded: dict[str, Any] = {}
+    for answer in answers:
+        if answer.value is None:
+            continue
+        try:
+            key = compiled.act(answer.act).qualified_id
+        except KeyError:
+            continue
+        recorded[key] = RecordedAnswer(raw=answer.value, attempts=answer.attempt)
+    report = score_session(compiled, recorded, lang=lang)
+    data = dataclasses.asdict(report)
+    data["max_total"] = _plain_number(report.max)
+    data["total"] = _plain_number(report.total)
+    data["complete"] = not report.unanswered
+    return data
+
+
+def _plain_number(value: float | None) -> float | int | None:
+    if value is None:
+        return None
+    return int(value) if float(value).is_integer() else value
