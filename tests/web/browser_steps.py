@@ -104,6 +104,6 @@ def screenshot(page: Any, folder: Path, name: str) -> Path:
 
 
 def score_shown(console: Any) -> str:
-    """The total the console shows (from hriplan.clinical, or the web's stand-in scorer)."""
+    """The total the console shows (scored by hriplan.clinical)."""
     console.wait_for_selector("#score-total")
     return (console.text_content("#score-total") or "").split("/")[0].strip()

@@ -102,19 +102,3 @@ def test_dialogue_lines_split_steps_and_speakers() -> None:
         {"step": "0", "speaker": "", "text": "[configure] language en"},
         {"step": "3", "speaker": "Robot", "text": "Hello."},
     )
-
-
-def test_stand_in_score_sums_the_last_answers_with_the_band() -> None:
-    from hriplan.model.loading import shipped_task_path
-
-    path = shipped_task_path("barthel")
-    assert path is not None
-    barthel = path.read_text(encoding="utf-8")
-    answers = [("feeding", None), ("feeding", "independent"), ("bathing", "dependent"),
-               ("stairs", "independent")]
-    scored = catalog.option_sum_score(barthel, "en", answers)
-    assert scored is not None
-    assert scored["total"] == 20 and scored["max_total"] == 100
-    assert scored["band"] == "Total dependency"
-    assert not scored["complete"]
-    assert scored["items"]["feeding"] == 10 and scored["items"]["grooming"] is None

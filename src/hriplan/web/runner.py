@@ -21,7 +21,6 @@ from typing import TYPE_CHECKING, Any
 from hriplan.errors import RobotError
 from hriplan.execution.journal import Journal
 from hriplan.robots.base import Command, Percept, RobotBackend, SessionInfo
-from hriplan.web import catalog
 
 if TYPE_CHECKING:
     from hriplan.web.live import LiveSession
@@ -173,11 +172,6 @@ async def run_session(live: LiveSession) -> Outcome:
         live.compiled = prepared.compiled
         drive = await run_realtime(core, backend)
         scores = clinical_scores(prepared, core.answers, live.language)
-        if scores is None:
-            # No hriplan.clinical scorer installed: sum the option points of the task file.
-            scores = catalog.option_sum_score(
-                live.task_yaml, live.language, [(a.component, a.value) for a in core.answers]
-            )
         outcome = SessionOutcome(
             session_id=live.session_id,
             task=live.task_name,
@@ -213,7 +207,6 @@ def result_of(outcome: Any, prepared: Any) -> dict[str, Any]:
         "band": _label(scores.get("band")),
         "complete": scores.get("complete"),
         "items": _item_points(scores.get("items")),
-        "scored_by": scores.get("scored_by"),
     }
     return result
 
