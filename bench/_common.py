@@ -33,7 +33,8 @@ def machine_header(title: str, command: str) -> list[str]:
         "",
         f"- Taken {datetime.now(UTC):%Y-%m-%d %H:%M} UTC with `{command}`",
         f"- Machine: {os.cpu_count()} cores ({cpu}), Python {sys.version.split()[0]}",
-        "- **Noisy**: the 2 cores were shared with other engineers' work while this ran;",
+        "- **Noisy**: the 2 cores were shared with other engineers' work while this ran "
+        f"(load average {os.getloadavg()[0]:.1f} at the start);",
         "  treat differences under ~2x as noise. Benchmarks never assert timings.",
         "",
     ]
