@@ -358,7 +358,6 @@ class RelaxedPlanHeuristic:
         assign_front: list[list[tuple[float, int, int]]] = [[] for _ in range(n_families)]
         scheduled = [INFINITY] * n_families
         level0_actions: list[int] = []
-        changed_values: list[float] | None = None
 
         def best_for(index: int, position: int) -> tuple[float, int, int]:
             """(level, relaxed action, repetitions) achieving member ``position`` of a family."""
@@ -390,7 +389,6 @@ class RelaxedPlanHeuristic:
                 heapq.heappush(heap, (at, n_props + index))
 
         def fire(ra_index: int, at: float) -> None:
-            nonlocal changed_values
             ra_level[ra_index] = at
             ra = actions[ra_index]
             if at == 0:
@@ -482,7 +480,6 @@ class RelaxedPlanHeuristic:
             family_position = self.prop_family.get(p)
             if family_position is not None:
                 schedule(family_position[0])
-        del changed_values
         return self._extract(level, supporter, repetitions, ra_level, level0_actions, values)
 
     def _extract(
