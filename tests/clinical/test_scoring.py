@@ -53,6 +53,8 @@ def test_barthel_band_and_items(barthel) -> None:
     assert report.total == 50
     assert report.band == "Severe dependency"
     assert report.unanswered == ("stairs.a1",)
+    recorded_none = score_session(barthel, {**answers, "stairs.a1": RecordedAnswer(raw=None)})
+    assert recorded_none.unanswered == ("stairs.a1",) and recorded_none.total == 50
     assert {item.act: item.points for item in report.items}["feeding.a1"] == 5
     es = score_session(barthel, answers, lang="es")
     assert es.band == "Dependencia severa"

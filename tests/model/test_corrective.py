@@ -194,3 +194,39 @@ def test_the_recipient_can_ask_to_skip_a_question(barthel: CompiledTask) -> None
     )
     assert replanned[0] == PlanStep("skip-component", ("stairs", "skip_requested", "ignore"))
     assert replanned[-1].name == "finish-interaction-call-supervisor"
+
+
+NO_RESPONSE_TASK = """\
+title: no response
+components:
+  - id: q
+    max_failed_responses: 2
+    acts:
+      - ask: Anything to add?
+        answer: {type: text}
+      - say: Thank you.
+  - id: bye
+    acts:
+      - say: Goodbye.
+"""
+
+
+def test_component_fails_when_its_acts_run_out_without_a_response() -> None:
+    from hriplan.model import parse_task_text
+
+    task, _ = parse_task_text(NO_RESPONSE_TASK)
+    compiled = compile_task(task)
+    problem, plan = compiled.problem, solve(compiled)
+    for _ in range(3):
+        problem, plan = replan_after(
+            compiled, problem, plan, receive("q_a1"), PerceptKind.NO_ANSWER
+        )
+    assert names(plan[:4]) == [
+        "raise-response-failed-event",
+        "handle-wrong-response",
+        "communicate",
+        "raise-component-failed-event-no-response",
+    ]
+    assert plan[2] == PlanStep("communicate", ("q", "q_t1"))
+    assert names(plan[4:6]) == ["skip-component", "communicate"]
+    assert plan[-1].name == "finish-interaction-call-supervisor"

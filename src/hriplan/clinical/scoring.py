@@ -138,6 +138,9 @@ def score_session(
                     unanswered.append(key)
                 continue
             record = _as_record(answers[key])
+            if record.raw is None and record.judgement is None:
+                unanswered.append(key)
+                continue
             judgement = record.judgement or _judge(act, record, context, previous, targets)
             records[key] = record
             previous[key] = judgement.value
