@@ -297,6 +297,9 @@ def register(app: typer.Typer) -> None:
                 help="repair (plan repair, planner as fallback) or planner (every replan searched)."
             ),
         ] = "repair",
+        planner_timeout: Annotated[
+            float, typer.Option(help="Seconds each planner call may take.")
+        ] = 5.0,
     ) -> None:
         """Every task N times with the paper's error model: Table 4 as Markdown, CSV and plots."""
         from hriplan.experiments.table4 import TASKS, run_table4, write_outputs
@@ -310,6 +313,7 @@ def register(app: typer.Typer) -> None:
         table = run_table4(
             runs=runs, tasks=task or TASKS, planners=planners, planner_options=options,
             seed=seed, replan=replan, progress=lambda text: typer.echo(f"  done: {text}", err=True),
+            planner_timeout_s=planner_timeout,
         )  # fmt: skip
         written = write_outputs(table, out)
         typer.echo(written["text"])

@@ -203,6 +203,7 @@ def prepare(
     *,
     today: dt.date | None = None,
     place: Mapping[str, str] | None = None,
+    planner_timeout_s: float = 5.0,
 ) -> PreparedTask:
     """Compile ``task`` (shipped name or path), ground it, plan its nominal flow."""
     started = time.perf_counter()
@@ -234,7 +235,9 @@ def prepare(
         prepare_seconds=time.perf_counter() - started,
     )
     prepared.plan_repair = PlanRepair(world)
-    replanner = Replanner(planner or get_planner("builtin"), world, domain, problem)
+    replanner = Replanner(
+        planner or get_planner("builtin"), world, domain, problem, timeout_s=planner_timeout_s
+    )
     episode = replanner.plan(world.initial_state, "nominal plan")
     if episode.result.solved and episode.result.plan is not None:
         prepared.nominal_plan = episode.result.plan

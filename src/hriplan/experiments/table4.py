@@ -84,6 +84,7 @@ class RunMetrics:
     responses: list[float] = field(default_factory=list)
     nominal_length: int = 0
     replanned: list[bool] = field(default_factory=list)  # per response: a replan in between
+    initial_planning_s: float = 0.0
 
 
 @dataclass(slots=True)
@@ -128,6 +129,7 @@ def run_table4(
     seed: int = 0,
     replan: str = "repair",
     progress: Callable[[str], None] | None = None,
+    planner_timeout_s: float = 5.0,
 ) -> Table4:
     """Run every task ``runs`` times with each planner, side by side on the same seeds."""
     started = time.perf_counter()
@@ -138,7 +140,7 @@ def run_table4(
         planner = get_planner(planner_name, **dict(options.get(planner_name, {})))
         for task in tasks:
             try:
-                prepared = prepare(task, planner=planner)
+                prepared = prepare(task, planner=planner, planner_timeout_s=planner_timeout_s)
             except HriplanError as error:
                 skipped[f"{task}/{planner_name}"] = str(error).splitlines()[0]
                 continue
@@ -146,14 +148,29 @@ def run_table4(
             gc.collect()
             gc.freeze()
             for run in range(runs):
-                results.append(_one_run(prepared, planner, planner_name, seed + run, replan=replan))
+                results.append(
+                    _one_run(
+                        prepared,
+                        planner,
+                        planner_name,
+                        seed + run,
+                        replan=replan,
+                        planner_timeout_s=planner_timeout_s,
+                    )
+                )
             if progress is not None:
                 progress(f"{task} × {runs} with {planner_name}")
     return Table4(results, skipped, time.perf_counter() - started)
 
 
 def _one_run(
-    prepared: PreparedTask, planner: Planner, planner_name: str, seed: int, *, replan: str
+    prepared: PreparedTask,
+    planner: Planner,
+    planner_name: str,
+    seed: int,
+    *,
+    replan: str,
+    planner_timeout_s: float = 5.0,
 ) -> RunMetrics:
     outcome = run_simulated(
         prepared,
@@ -162,6 +179,7 @@ def _one_run(
         planner_name=planner_name,
         with_scores=False,
         repair=replan == "repair",
+        planner_timeout_s=planner_timeout_s,
     )
     planning = outcome.stats.planning_seconds
     responses = outcome.drive.response_ms
@@ -177,6 +195,7 @@ def _one_run(
         responses=list(responses),
         nominal_length=prepared.nominal_length,
         replanned=list(outcome.drive.response_replanned),
+        initial_planning_s=planning[0] if planning else 0.0,
     )
 
 
@@ -231,11 +250,14 @@ def markdown(table: Table4) -> str:
         + f". {len(table.runs)} sessions in {table.seconds:.1f} s (wall clock, shared machine)."
     )
     lines.append("")
-    lines.append("Response times split by whether a replan happened before the next command:")
+    lines.append(
+        "Initial plan search, and response times split by whether a replan happened before "
+        "the next command:"
+    )
     lines.append("")
-    lines.append("| test | planner | without replanning: median / p95 (ms) | n "
-                 "| with replanning: median / p95 (ms) | n |")  # fmt: skip
-    lines.append("|---|---|---|---|---|---|")
+    lines.append("| test | planner | initial plan (s) | without replanning: median / p95 (ms) "
+                 "| n | with replanning: median / p95 (ms) | n |")  # fmt: skip
+    lines.append("|---|---|---|---|---|---|---|")
     groups: dict[tuple[str, str], list[RunMetrics]] = {}
     for run in table.runs:
         groups.setdefault((run.task, run.planner), []).append(run)
@@ -248,6 +270,7 @@ def markdown(table: Table4) -> str:
         ]
         lines.append(
             f"| {TASK_TITLES.get(task, task)} | {planner} "
+            f"| {_fmt(mean([r.initial_planning_s for r in runs]), 3)} "
             f"| {_fmt(percentile(plain, 50), 3)} / {_fmt(percentile(plain, 95), 3)} | {len(plain)} "
             f"| {_fmt(percentile(replanned, 50), 2)} / {_fmt(percentile(replanned, 95), 2)} "
             f"| {len(replanned)} |"
