@@ -58,16 +58,27 @@ def _serve(data_dir: Path, port: int, log: Path) -> subprocess.Popen[bytes]:
     raise RuntimeError("hriplan serve did not start:\n" + log.read_text())
 
 
-@pytest.fixture
-def server_dir(tmp_path: Path) -> Iterator[Path]:
-    data_dir = tmp_path / "data"
+def _add_user(data_dir: Path) -> None:
+    """``hriplan user add`` as a newcomer would run it (password from standard input)."""
     created = subprocess.run(
         [sys.executable, "-m", "hriplan.cli.main", "user", "add", "dr-restart",
          "--password-stdin", "--data-dir", str(data_dir)],
         input=PASSWORD + "\n", capture_output=True, text=True, timeout=60,
     )
     assert created.returncode == 0, created.stderr
-    assert "administrator" in created.stdout
+    assert "clinician 'dr-restart' created" in created.stdout
+
+
+@pytest.fixture
+def server_dir(tmp_path: Path) -> Iterator[Path]:
+    from hriplan.web import auth
+    from hriplan.web.storage import Store
+
+    data_dir = tmp_path / "data"
+    data_dir.mkdir()
+    store = Store(f"sqlite:///{data_dir / 'hriplan.db'}")
+    store.add_clinician("dr-restart", auth.hash_password(PASSWORD), is_admin=True)
+    store.close()
     yield data_dir
 
 
@@ -194,7 +205,8 @@ def test_killed_server_keeps_every_answer_and_shows_the_session_interrupted(
     assert PATIENT not in log.read_text()
 
 
-def test_first_start_prints_a_one_time_setup_link(tmp_path: Path) -> None:
+@pytest.mark.slow
+def test_first_start_prints_a_one_time_setup_link_and_user_add_works(tmp_path: Path) -> None:
     port = free_port()
     log = tmp_path / "first.log"
     process = _serve(tmp_path / "fresh", port, log)
@@ -216,3 +228,9 @@ def test_first_start_prints_a_one_time_setup_link(tmp_path: Path) -> None:
     finally:
         process.terminate()
         process.wait(timeout=20)
+    _add_user(tmp_path / "fresh")
+    from hriplan.web.storage import Store
+
+    store = Store(f"sqlite:///{tmp_path / 'fresh' / 'hriplan.db'}")
+    assert store.clinician_count() == 2
+    store.close()
