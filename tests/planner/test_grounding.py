@@ -166,3 +166,24 @@ def test_successor_generator_matches_testing_every_action() -> None:
         if not indexed:
             break
         state = task.actions[indexed[-1]].apply(state)
+
+
+def test_regrounding_the_same_domain_object_matches_a_fresh_grounding() -> None:
+    domain, problem = mini_hri()
+    other = parse_problem(
+        HRI_LIKE_PROBLEM.replace("(= (current_component) 0)", "(= (current_component) 1)"), domain
+    )
+    first = ground(domain, problem)
+    second = ground(domain, other)  # compiled rules reused: same domain object, same objects
+    fresh_domain = parse_domain(HRI_LIKE_DOMAIN)
+    fresh = ground(
+        fresh_domain,
+        parse_problem(
+            HRI_LIKE_PROBLEM.replace("(= (current_component) 0)", "(= (current_component) 1)"),
+            fresh_domain,
+        ),
+    )
+    assert second.actions == fresh.actions
+    assert second.init == fresh.init
+    assert first.init != second.init
+    assert ground(domain, problem).actions == first.actions

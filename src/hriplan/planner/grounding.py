@@ -25,8 +25,9 @@ import itertools
 import math
 import time
 from collections.abc import Iterable, Sequence
+from collections import OrderedDict
 from dataclasses import dataclass, field
-from typing import TypeVar
+from typing import Any, TypeVar
 
 from hriplan.pddl.model import (
     Atom,
@@ -273,7 +274,7 @@ class Rule:
     type_checks: tuple[tuple[str, frozenset[str]], ...]
     has_fluent_body: bool
     missing: int = 0
-    """Nullary fluent body atoms not reached yet: the rule joins only once they all are."""
+    """Nullary fluent body atoms: the rule joins only once they are all reached."""
     static_flags: tuple[bool, ...] = ()
     plans: dict[int, tuple[list[_JoinStep], tuple[TypedName, ...]]] = field(default_factory=dict)
 
@@ -351,6 +352,10 @@ def _plan_join(
     return steps, free
 
 
+_COMPILED: OrderedDict[tuple[object, ...], tuple[Any, ...]] = OrderedDict()
+_COMPILED_KEPT = 8
+
+
 class _Reachability:
     """The fixpoint over atoms and rule instances."""
 
@@ -398,6 +403,27 @@ class _Reachability:
 
     # -- rules
     def build(self) -> None:
+        """Rules and effect templates, reused when the same domain object is grounded
+        again with the same objects and the same fluent/static split (a session per
+        patient grounds the same compiled domain over and over)."""
+        ctx = self.ctx
+        key = (
+            id(ctx.domain),
+            ctx.fluent_predicates,
+            ctx.fluent_functions,
+            tuple(sorted(ctx.by_type.items())),
+        )
+        cached = _COMPILED.get(key)
+        if cached is not None and cached[0] is ctx.domain:
+            _, self.rules, self.triggers, self.arming, self.effects = cached
+            _COMPILED.move_to_end(key)
+            return
+        self._build()
+        _COMPILED[key] = (ctx.domain, self.rules, self.triggers, self.arming, self.effects)
+        while len(_COMPILED) > _COMPILED_KEPT:
+            _COMPILED.popitem(last=False)
+
+    def _build(self) -> None:
         ctx = self.ctx
         for action_index, action in enumerate(ctx.domain.actions):
             for conj in to_dnf(action.precondition, ctx.objects_of, existential_variables=True):
@@ -520,6 +546,7 @@ class _Reachability:
             self.add_atom(key)
         for atom in ctx.may_become_true:
             self.add_atom((atom.predicate, atom.args))
+        missing = [rule.missing for rule in self.rules]
         for rule in self.rules:
             if not rule.has_fluent_body and not rule.missing:
                 self.join(rule, -1, {})
@@ -533,11 +560,11 @@ class _Reachability:
                 self.check_time()
             if not args:
                 for rule in arming.get(predicate, ()):
-                    rule.missing -= 1
-                    if not rule.missing:
+                    missing[rule.index] -= 1
+                    if not missing[rule.index]:
                         self.join(rule, -1, {})
             for rule, body_pos in triggers.get(predicate, ()):
-                if rule.missing:
+                if missing[rule.index]:
                     continue
                 binding = _unify(rule.body[body_pos][1], args)
                 if binding is not None:
