@@ -9,7 +9,7 @@ skipped, and too many failed components end the interaction with the supervisor 
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
@@ -20,6 +20,8 @@ from hriplan.model.taskfile import ActSpec, Band, ComponentSpec, HintSpec, TaskF
 
 Severity = Literal["error", "warning"]
 PathParts = tuple[str | int, ...]
+BehaviorCheck = Callable[[str | None, PathParts], None]
+TextCheck = Callable[[Text | None, PathParts, str], None]
 
 
 @dataclass(frozen=True, slots=True)
@@ -192,11 +194,9 @@ def _check_component(
     out: _Collector,
     component: ComponentSpec,
     path: PathParts,
-    check_behavior: object,
-    check_text: object,
+    check_behavior: BehaviorCheck,
+    check_text: TextCheck,
 ) -> None:
-    assert callable(check_behavior) and callable(check_text)
-    task = out.task
     act_ids = Counter(act.id for act in component.acts if act.id)
     directive_positions: list[int] = []
     farewells: list[int] = []
@@ -277,13 +277,15 @@ def _check_component(
             "nothing to confirm: the component asks no question",
             "remove `confirm: true`",
         )
-    del task
 
 
 def _check_answer(
-    out: _Collector, act: ActSpec, path: PathParts, check_behavior: object, check_text: object
+    out: _Collector,
+    act: ActSpec,
+    path: PathParts,
+    check_behavior: BehaviorCheck,
+    check_text: TextCheck,
 ) -> None:
-    assert callable(check_behavior) and callable(check_text)
     answer = act.answer
     read = act.read_options if act.read_options is not None else out.task.defaults.read_options
     if isinstance(act.hint, HintSpec):

@@ -9,7 +9,7 @@ act and texts, and renders a plan as the dialogue it produces.
 from __future__ import annotations
 
 import re
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from functools import cached_property
 from pathlib import Path
@@ -25,7 +25,6 @@ from hriplan.model.interaction import (
     Event,
     EventKind,
     Interaction,
-    pick_text,
 )
 from hriplan.model.standard import (
     COMPONENT_FAILED,
@@ -243,7 +242,7 @@ def _resolve_component(
     offset: int,
     alternative: str | None,
     namer: _Namer,
-    behavior_name: object,
+    behavior_name: Callable[[str, str], str],
     events: Mapping[str, Event],
 ) -> tuple[Component, list[CommunicativeAct]]:
     languages = tuple(task.languages)
@@ -259,14 +258,8 @@ def _resolve_component(
     counters: dict[str, int] = {}
     acts: list[CommunicativeAct] = []
     hints: list[CommunicativeAct] = []
-    resolve_behavior = behavior_name  # a closure from resolve_interaction
-    assert callable(resolve_behavior)
-    spec_index = -1
-    last_spec: ActSpec | None = None
+    resolve_behavior = behavior_name
     for i, (act, kind, option_index) in enumerate(expanded):
-        if act is not last_spec:
-            last_spec = act
-            spec_index += 1 if option_index is None or option_index == 0 else 0
         act_path = f"{path}.acts[{spec.acts.index(act)}]"
         before_first = not directive_indices or i < directive_indices[0]
         after_last = bool(directive_indices) and i > directive_indices[-1]
@@ -597,7 +590,3 @@ def compile_task(
     return CompiledTask(
         task=task, interaction=interaction, domain=domain, problem=problem, lang=lang
     )
-
-
-def describe_texts(texts: Mapping[str, tuple[str, ...]], lang: str) -> str:
-    return pick_text(texts, lang, 1)
