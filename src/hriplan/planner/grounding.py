@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import itertools
 import math
+import threading
 import time
 from collections import OrderedDict
 from collections.abc import Iterable, Sequence
@@ -354,6 +355,7 @@ def _plan_join(
 
 _COMPILED: OrderedDict[tuple[object, ...], tuple[Any, ...]] = OrderedDict()
 _COMPILED_KEPT = 8
+_COMPILED_LOCK = threading.Lock()
 
 
 class _Reachability:
@@ -413,15 +415,17 @@ class _Reachability:
             ctx.fluent_functions,
             tuple(sorted(ctx.by_type.items())),
         )
-        cached = _COMPILED.get(key)
-        if cached is not None and cached[0] is ctx.domain:
-            _, self.rules, self.triggers, self.arming, self.effects = cached
-            _COMPILED.move_to_end(key)
-            return
+        with _COMPILED_LOCK:
+            cached = _COMPILED.get(key)
+            if cached is not None and cached[0] is ctx.domain:
+                _, self.rules, self.triggers, self.arming, self.effects = cached
+                _COMPILED.move_to_end(key)
+                return
         self._build()
-        _COMPILED[key] = (ctx.domain, self.rules, self.triggers, self.arming, self.effects)
-        while len(_COMPILED) > _COMPILED_KEPT:
-            _COMPILED.popitem(last=False)
+        with _COMPILED_LOCK:
+            _COMPILED[key] = (ctx.domain, self.rules, self.triggers, self.arming, self.effects)
+            while len(_COMPILED) > _COMPILED_KEPT:
+                _COMPILED.popitem(last=False)
 
     def _build(self) -> None:
         ctx = self.ctx
