@@ -10,10 +10,14 @@ the HRI domain, where most states have one or two applicable actions:
 * a *lookahead* (YAHSP style) applies the relaxed plan's actions in order while
   they are applicable and jumps there if that state is better.
 
-If EHC gets stuck, a complete greedy best-first search from the initial state
-(duplicate detection, helpful actions first on ties) decides. Every ordering is
-by integers (action indices, insertion counters), so the same task always gives
-the same plan, whatever ``PYTHONHASHSEED``.
+If EHC gets stuck, the initial state is checked for a relaxed dead end
+(UNSOLVABLE), EHC is retried without the lookahead and with all applicable
+actions when the helpful ones lead nowhere, and finally a complete greedy
+best-first search from the initial state decides (duplicate detection; an open
+list of all successors alternating with a boosted one of helpful-action
+successors). Every ordering is by integers (action indices, insertion
+counters), so the same task always gives the same plan, whatever
+``PYTHONHASHSEED``.
 """
 
 from __future__ import annotations
