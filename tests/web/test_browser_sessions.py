@@ -126,6 +126,21 @@ def test_unanswered_item_is_repeated_after_a_replan(
         timeout=15_000,
     )
     assert steps.next_turn(tablet) == "listen"
+    # A reloaded tablet page gets the open question back and the session goes on.
+    tablet.reload()
+    assert steps.next_turn(tablet) == "listen"
+    component, value = live.component, steps.options_shown(tablet)[-1][0]
+    steps.tap(tablet, value)
+    deadline = time.monotonic() + 10
+    while time.monotonic() < deadline and not any(
+        a.component == component and a.value == value
+        for a in shared_server.store.answers(live.session_id)
+    ):
+        time.sleep(0.05)
+    assert any(
+        a.component == component and a.value == value
+        for a in shared_server.store.answers(live.session_id)
+    )
     console.click("#btn-stop")
     assert steps.wait_final(console) == "stopped"
 
