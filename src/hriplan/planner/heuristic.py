@@ -152,6 +152,8 @@ class RelaxedPlanHeuristic:
                 pre_of[p].append(ra_index)
         self.pre_of = [tuple(x) for x in pre_of]
         self.pre_count = [len(ra.pre) for ra in actions]
+        self.ra_adds = [ra.adds for ra in actions]
+        self.ra_numeric = [bool(ra.increments or ra.assignments or ra.dynamic) for ra in actions]
         self.no_pre = tuple(i for i, ra in enumerate(actions) if not ra.pre)
         self.negative_list = tuple(self.negative_props.items())
         self.evaluations = 0
@@ -388,17 +390,25 @@ class RelaxedPlanHeuristic:
                 scheduled[index] = at
                 heapq.heappush(heap, (at, n_props + index))
 
+        ra_adds = self.ra_adds
+        ra_numeric = self.ra_numeric
+        heappush = heapq.heappush
+
         def fire(ra_index: int, at: float) -> None:
             ra_level[ra_index] = at
-            ra = actions[ra_index]
             if at == 0:
                 level0_actions.append(ra_index)
             nxt = at + 1
-            for q in ra.adds:
+            for q in ra_adds[ra_index]:
                 if level[q] > nxt:
                     level[q] = nxt
                     supporter[q] = ra_index
-                    heapq.heappush(heap, (nxt, q))
+                    heappush(heap, (nxt, q))
+            if ra_numeric[ra_index]:
+                fire_numeric(ra_index, at, nxt)
+
+        def fire_numeric(ra_index: int, at: float, nxt: float) -> None:
+            ra = actions[ra_index]
             for index, delta in ra.increments:
                 front = increment_front[index]
                 if not front or delta > front[-1][1]:
@@ -440,8 +450,9 @@ class RelaxedPlanHeuristic:
         def reached(p: int, at: float) -> None:
             done[p] = 1
             for ra_index in pre_of[p]:
-                counter[ra_index] -= 1
-                if counter[ra_index] == 0:
+                remaining = counter[ra_index] - 1
+                counter[ra_index] = remaining
+                if not remaining:
                     fire(ra_index, at)
 
         for ra_index in self.no_pre:
