@@ -169,8 +169,12 @@ class VoiceRobot(QueueRobotBackend):
         typed_input: IO[str] | None = None,
         notice_output: IO[str] | None = None,
         recognizer: Recognizer | None = None,
+        audio_retries: int = 2,
+        audio_retry_delay_s: float = 0.5,
     ) -> None:
         super().__init__()
+        self.audio_retries = max(0, audio_retries)
+        self.audio_retry_delay_s = audio_retry_delay_s
         self.audio = audio
         self.speaker = speaker or Speaker()
         self.synonyms = {act: dict(values) for act, values in (synonyms or {}).items()}
@@ -217,11 +221,29 @@ class VoiceRobot(QueueRobotBackend):
     # ------------------------------------------------------------ commands
 
     async def _perform(self, command: Command) -> None:
-        try:
-            percept = await self._carry_out(command)
-        except RobotError as error:
-            percept = Failed(command_id=command.id, reason=error.message)
-        self.post_nowait(percept)
+        """Carry ``command`` out; an audio device that fails is retried a bounded
+        number of times (the session waits), then the link counts as lost."""
+        for attempt in range(self.audio_retries + 1):
+            try:
+                percept = await self._carry_out(command)
+            except RobotError as error:
+                percept = Failed(command_id=command.id, reason=error.message)
+            except asyncio.CancelledError:
+                raise
+            except Exception as error:  # PortAudio / file-system failures of the audio I/O
+                LOG.warning(
+                    "voice: audio failed (%s), try %d of %d",
+                    error,
+                    attempt + 1,
+                    self.audio_retries + 1,
+                )
+                if attempt == self.audio_retries:
+                    self.post_disconnect(f"audio device failed: {error}")
+                    return
+                await asyncio.sleep(self.audio_retry_delay_s)
+                continue
+            self.post_nowait(percept)
+            return
 
     async def _carry_out(self, command: Command) -> Percept:
         if isinstance(command, Say):

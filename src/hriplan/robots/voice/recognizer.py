@@ -35,9 +35,14 @@ Status = Literal["answer", "no_answer", "not_plausible"]
 SILENCE_RMS = 300.0
 
 #: Lowest (grammar − phone loop) score per frame for a phrase to count as heard.
-#: Synthesised in-grammar answers score +5…+15, off-topic speech forced onto a
-#: phrase around 0 or below (measured over the Barthel options, four voices).
-MIN_CONFIDENCE = 3.0
+#: Synthesised Barthel answers mostly score +6…+16 (a few short ones +0.8…+3);
+#: off-topic speech forced onto a phrase mostly scores below 0 (docs/robots.md).
+MIN_CONFIDENCE = 0.5
+
+#: Cepstral mean normalisation over each whole utterance: results do not depend
+#: on what was heard before (pocketsphinx's default "live" mode adapts across
+#: utterances, so the same answer could score differently later in a session).
+CMN = "batch"
 
 #: Minimum speech (s) for an utterance to count as spoken at all.
 MIN_SPEECH_S = 0.15
@@ -112,7 +117,12 @@ class Recognizer:
         from pocketsphinx import Decoder  # type: ignore[import-untyped]
 
         self._decoder: Any = Decoder(
-            hmm=str(hmm), dict=str(dictionary), lm=None, loglevel="FATAL", samprate=SAMPLE_RATE
+            hmm=str(hmm),
+            dict=str(dictionary),
+            lm=None,
+            loglevel="FATAL",
+            samprate=SAMPLE_RATE,
+            cmn=CMN,
         )
         self._phones: Any = Decoder(
             hmm=str(hmm),
@@ -121,6 +131,7 @@ class Recognizer:
             allphone=str(hmm.parent / "en-us-phone.lm.bin"),
             loglevel="FATAL",
             samprate=SAMPLE_RATE,
+            cmn=CMN,
         )
         self._searches: dict[str, str] = {}
         self._lock = threading.Lock()

@@ -102,6 +102,7 @@ def wav_to_pcm(wav_bytes: bytes, *, pad_s: float = 0.0) -> bytes:
     sox = require_tool("sox", "sox")
     command = [
         sox,
+        "-R",  # repeatable dither: the same text gives the same samples
         "-V1",
         "-t",
         "wav",
