@@ -54,11 +54,9 @@ def _check_solution(planner: Planner, entry: CatalogueEntry, timeout: float) -> 
         assert len(result.plan) >= entry.shortest_plan_length
 
 
-# Each ENHSP run starts a JVM (1-3 s here): by default a few problems covering numeric
-# effects, conditional effects, rich preconditions and the HRI shape; the whole catalogue
-# (the unsolvable problems included) runs with -m slow.
-ENHSP_DEFAULT = {"fuel-logistics/problem02", "rooms/problem03",
-                 "interview/problem02", "depot-either/problem01"}
+# Each ENHSP run starts a JVM (1-4 s on the shared machine): by default a numeric problem and
+# an HRI-shaped one; the whole catalogue (the unsolvable problems included) runs with -m slow.
+ENHSP_DEFAULT = {"fuel-logistics/problem02", "interview/problem02"}
 ENHSP_SOLVABLE = [e for e in CATALOGUE if e.name in ENHSP_DEFAULT]
 # ENHSP does not finish interview/problem05 (30 components) within minutes: see bench/results.
 ENHSP_REST = [e for e in CATALOGUE
