@@ -7,6 +7,7 @@ on, so that a clinician can find and fix it.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from functools import lru_cache
 from importlib import resources
 from io import StringIO
 from pathlib import Path
@@ -181,14 +182,27 @@ def resolve_task_path(path_or_name: str | Path) -> Path:
 
 
 def load_task_with_lines(path_or_name: str | Path) -> tuple[TaskFile, LineMap]:
+    """Load a task file with its line map (cached while the file is unchanged)."""
     path = resolve_task_path(path_or_name)
     try:
-        text = path.read_text(encoding="utf-8")
+        status = path.stat()
     except OSError as error:
         raise TaskFileError(
             f"cannot read the task file: {error.strerror}", file=str(path)
         ) from None
-    return parse_task_text(text, file=str(path))
+    return _load_cached(str(path), status.st_mtime_ns, status.st_size)
+
+
+@lru_cache(maxsize=64)
+def _load_cached(path: str, mtime_ns: int, size: int) -> tuple[TaskFile, LineMap]:
+    """Round-trip YAML parsing (kept for line numbers) is slow; task models are immutable,
+    so a file is parsed again only when its modification time or size changes."""
+    del mtime_ns, size  # only part of the cache key
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except OSError as error:
+        raise TaskFileError(f"cannot read the task file: {error.strerror}", file=path) from None
+    return parse_task_text(text, file=path)
 
 
 def load_task(path_or_name: str | Path) -> TaskFile:
