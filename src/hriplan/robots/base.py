@@ -256,8 +256,8 @@ class Listen(Command):
     """Wait up to ``timeout_s`` for the patient's response to ``act_id``.
 
     ``expect`` says which percept ends it (``Expect``); ``answer_type`` is the
-    task file's type (``option``, ``yesno``, ``number``, ``year``, ``word``,
-    ``text``…); ``options`` are the closed answers (empty for open ones);
+    task file's type (``option``, ``yes_no``, ``number``, ``year``, ``word``,
+    ``text``, ``detection``, ``pose``…); ``options`` are the closed answers (empty for open ones);
     ``target`` is the stage or pose looked for with ``STAGE`` / ``POSE``;
     ``details`` are sorted (key, value) strings a robot may need to judge it
     (a pose: ``left.shoulder_pitch`` … in degrees, ``tolerance_deg``, ``hold_s``). The

@@ -323,7 +323,7 @@ class SimulatedRobot:
             count = len(command.options)
             index = sum(rng.random() < self._ability for _ in range(count - 1))
             return command.options[index].value
-        if command.answer_type == "yesno":
+        if command.answer_type in {"yes_no", "yesno"}:
             return "yes" if rng.random() < self._ability else "no"
         if command.answer_type in {"number", "year"}:
             return str(rng.randint(1, 2030))
