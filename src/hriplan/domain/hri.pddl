@@ -20,6 +20,8 @@
           directive_act hint_act - com_act
           interrupt_event skip_event response_failed_event max_failed_components_event - event
           component_failed_event - skip_event)
+  ; directive_act: the paper's directive acts (a response is expected); hint_act: a hint of one.
+  ; The event kinds are the model's standard events. Subtypes only narrow parameters.
 
   (:predicates
     ; --- definition: component (Table 1)
