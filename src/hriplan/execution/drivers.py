@@ -10,7 +10,9 @@
 
 Both measure the *response time* the paper reports: from the arrival of the
 percept that ends a step to the dispatch of the next robot command, with
-everything in between (monitoring, replanning, internal control steps).
+everything in between (monitoring, replanning, internal control steps) — in
+wall-clock time, and in this thread's CPU time (which a busy machine does not
+inflate).
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ class DriveResult:
     finish: Finish
     response_ms: list[float] = field(default_factory=list)
     response_replanned: list[bool] = field(default_factory=list)
+    response_cpu_ms: list[float] = field(default_factory=list)  # this thread's CPU time
     robot_seconds: float = 0.0  # virtual (simulator) or wall seconds of the session
     notes: list[str] = field(default_factory=list)
 
@@ -49,16 +52,19 @@ class _ResponseClock:
         self.core = core
         self.result = result
         self.arrival: float | None = None
+        self.arrival_cpu = 0.0
         self.replans_at_arrival = 0
 
     def percept_arrived(self) -> None:
         self.arrival = time.perf_counter()
+        self.arrival_cpu = time.thread_time()
         self.replans_at_arrival = self.core.stats.replans
 
     def dispatching(self) -> None:
         if self.arrival is None:
             return
         self.result.response_ms.append((time.perf_counter() - self.arrival) * 1000.0)
+        self.result.response_cpu_ms.append((time.thread_time() - self.arrival_cpu) * 1000.0)
         self.result.response_replanned.append(self.core.stats.replans > self.replans_at_arrival)
         self.arrival = None
 

@@ -85,6 +85,7 @@ class RunMetrics:
     nominal_length: int = 0
     replanned: list[bool] = field(default_factory=list)  # per response: a replan in between
     initial_planning_s: float = 0.0
+    responses_cpu: list[float] = field(default_factory=list)
 
 
 @dataclass(slots=True)
@@ -196,6 +197,7 @@ def _one_run(
         nominal_length=prepared.nominal_length,
         replanned=list(outcome.drive.response_replanned),
         initial_planning_s=planning[0] if planning else 0.0,
+        responses_cpu=list(outcome.drive.response_cpu_ms),
     )
 
 
@@ -256,8 +258,9 @@ def markdown(table: Table4) -> str:
     )
     lines.append("")
     lines.append("| test | planner | initial plan (s) | without replanning: median / p95 (ms) "
-                 "| n | with replanning: median / p95 (ms) | n |")  # fmt: skip
-    lines.append("|---|---|---|---|---|---|---|")
+                 "| n | with replanning: median / p95 (ms) | n "
+                 "| with replanning, CPU: median / p95 (ms) |")  # fmt: skip
+    lines.append("|---|---|---|---|---|---|---|---|")
     groups: dict[tuple[str, str], list[RunMetrics]] = {}
     for run in table.runs:
         groups.setdefault((run.task, run.planner), []).append(run)
@@ -268,12 +271,14 @@ def markdown(table: Table4) -> str:
         replanned = [
             ms for r in runs for ms, rp in zip(r.responses, r.replanned, strict=False) if rp
         ]
+        cpu = [ms for r in runs for ms, rp in zip(r.responses_cpu, r.replanned, strict=False) if rp]
         lines.append(
             f"| {TASK_TITLES.get(task, task)} | {planner} "
             f"| {_fmt(mean([r.initial_planning_s for r in runs]), 3)} "
             f"| {_fmt(percentile(plain, 50), 3)} / {_fmt(percentile(plain, 95), 3)} | {len(plain)} "
             f"| {_fmt(percentile(replanned, 50), 2)} / {_fmt(percentile(replanned, 95), 2)} "
-            f"| {len(replanned)} |"
+            f"| {len(replanned)} "
+            f"| {_fmt(percentile(cpu, 50), 2)} / {_fmt(percentile(cpu, 95), 2)} |"
         )
     lines.append("")
     lines.append(
@@ -282,9 +287,10 @@ def markdown(table: Table4) -> str:
         "actions = plan steps executed (control steps included); replans = planning episodes "
         "after the first plan; planning = mean wall-clock time of a run's planning episodes "
         "(initial plan searched afresh each run; replans by plan repair, the planner as "
-        "fallback); response = time from a percept's arrival to the next robot command, "
-        "monitoring and replanning included (per-run mean, then mean ± sd over runs; p95 over "
-        "all responses)."
+        "fallback); response = wall-clock time from a percept's arrival to the next robot "
+        "command, monitoring and replanning included (per-run mean, then mean ± sd over "
+        "runs; p95 over all responses); the CPU column counts only this process's work, "
+        "which a busy machine does not inflate."
     )
     for name, why in table.skipped.items():
         lines.append(f"\nSkipped {name}: {why}")
