@@ -193,6 +193,19 @@ def test_tablet_without_code_sees_nothing(web_server: RunningServer) -> None:
     assert closed.value.rcvd is not None and closed.value.rcvd.code == 4403
     with ws_client.connect(url, additional_headers={"Cookie": cookie}) as socket:
         assert json.loads(socket.recv(timeout=5))["type"] == "restore"
+    # A new pairing code revokes the paired tablet; the new code pairs another one.
+    renewed = client.post(
+        f"/api/sessions/{session_id}/pairing", headers={"x-csrf-token": token}, json={}
+    )
+    assert renewed.status_code == 200
+    new_code = renewed.json()["pairing_code"]
+    assert new_code != code and 'id="tablet"' not in tablet.get("/tablet").text
+    again = httpx.Client(base_url=web_server.base_url, follow_redirects=False)
+    again_token = csrf_of(again.get("/tablet").text)
+    assert again.post(
+        "/tablet/pair", data={"code": new_code, "csrf_token": again_token}
+    ).status_code == 303
+    assert 'id="tablet"' in again.get("/tablet").text
 
 
 def test_uploads_are_limited_and_checked(web_server: RunningServer) -> None:

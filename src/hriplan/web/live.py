@@ -126,7 +126,7 @@ class LiveSession:
             )
         self.status = "running"
         self.store.set_status(self.session_id, "running")
-        self._log("status", "session started")
+        self.note("status", "session started")
         await self.backend.notify({"type": "status", "status": "running"})
         self._task = asyncio.create_task(self._drive(), name=f"session-{self.session_id}")
         self.publish()
@@ -137,7 +137,7 @@ class LiveSession:
         self.control.pause()
         self.status = "paused"
         self.store.set_status(self.session_id, "paused")
-        self._log("status", "paused by the clinician")
+        self.note("status", "paused by the clinician")
         await self.backend.notify({"type": "status", "status": "paused"})
         self.publish()
 
@@ -147,7 +147,7 @@ class LiveSession:
         self.control.resume()
         self.status = "running"
         self.store.set_status(self.session_id, "running")
-        self._log("status", "resumed by the clinician")
+        self.note("status", "resumed by the clinician")
         await self.backend.notify({"type": "status", "status": "running"})
         self.publish()
 
@@ -155,7 +155,7 @@ class LiveSession:
         """End the session now (the clinician's stop): no further command is sent."""
         if self.status in FINAL_STATUSES:
             return
-        self._log("status", reason)
+        self.note("status", reason)
         if self._task is None:
             await self._finish("stopped", reason, result=None)
             return
@@ -179,7 +179,7 @@ class LiveSession:
             )
         if self.status not in ("running", "paused"):
             raise SessionControlError("events can only be injected into a running session")
-        self._log("inject", f"clinician injected {event}")
+        self.note("inject", f"clinician injected {event}")
         self.backend.inject(percept_type())
         self.publish()
 
@@ -194,7 +194,7 @@ class LiveSession:
                 await previous.close(code=4409)
         await self.backend.attach(websocket)
         await self.backend.notify({"type": "status", "status": self.status})
-        self._log("tablet", "tablet connected")
+        self.note("tablet", "tablet connected")
         self.publish()
         try:
             while True:
@@ -203,7 +203,7 @@ class LiveSession:
                     continue
                 percept = self.backend.receive_from_page(data)
                 if percept is not None:
-                    self._log("percept", _describe_percept(percept))
+                    self.note("percept", _describe_percept(percept))
                     self.publish()
         except (WebSocketDisconnect, RuntimeError, ValueError):
             pass
@@ -211,8 +211,26 @@ class LiveSession:
             self.backend.detach(websocket)
             if self._tablet_socket is websocket:
                 self._tablet_socket = None
-                self._log("tablet", "tablet disconnected")
+                self.note("tablet", "tablet disconnected")
                 self.publish()
+
+    def drop_tablet(self) -> asyncio.Future[None] | None:
+        """Disconnect the paired tablet (its pairing was revoked); the close, if any."""
+        socket = self._tablet_socket
+        if socket is None:
+            return None
+        self.backend.detach(socket)
+        self._tablet_socket = None
+        return asyncio.ensure_future(socket.close(code=4401))
+
+    async def interrupt(self, reason: str) -> None:
+        """The server is stopping: end the run now; every answer is already stored."""
+        if self._task is not None:
+            self._task.cancel()
+            with contextlib.suppress(asyncio.CancelledError, Exception):
+                await self._task
+        with contextlib.suppress(Exception):
+            await self._finish("interrupted", reason, result=None)
 
     # -------------------------------------------------------- console view
     async def watch(self, websocket: WebSocket) -> None:
@@ -276,7 +294,8 @@ class LiveSession:
         seconds = time.monotonic() - self._started
         return f"{int(seconds // 60):02d}:{seconds % 60:05.2f}"
 
-    def _log(self, kind: str, text: str) -> None:
+    def note(self, kind: str, text: str) -> None:
+        """Add a line to the console's timeline."""
         self.timeline.append({"at": self._clock(), "kind": kind, "text": text})
 
     def journal_record(self, kind: str, payload: Mapping[str, Any]) -> None:
@@ -304,27 +323,27 @@ class LiveSession:
             if command.act_id:
                 self.act = command.act_id
             self.text = command.text
-            self._log("command", f"say: {command.text}")
+            self.note("command", f"say: {command.text}")
         elif isinstance(command, Listen):
-            self._log("command", f"listen {command.timeout_s:g}s for {command.act_id}")
+            self.note("command", f"listen {command.timeout_s:g}s for {command.act_id}")
         elif isinstance(command, ShowOptions):
-            self._log("command", "options: " + " | ".join(o.text for o in command.options))
+            self.note("command", "options: " + " | ".join(o.text for o in command.options))
         elif isinstance(command, RunBehavior):
-            self._log("command", f"behaviour {command.name}")
+            self.note("command", f"behaviour {command.name}")
             if command.name == "call_supervisor":
                 self.alerts.append("the session asks for the clinician")
-                self._log("alert", "the session asks for the clinician")
+                self.note("alert", "the session asks for the clinician")
         elif isinstance(command, CallSupervisor):
             self.alerts.append(command.message or command.reason)
-            self._log("alert", f"supervisor called: {command.message or command.reason}")
+            self.note("alert", f"supervisor called: {command.message or command.reason}")
         else:
-            self._log("command", command.kind)
+            self.note("command", command.kind)
         self.publish()
 
     def _on_tablet_event(self, percept: Percept) -> None:
         if isinstance(percept, DoctorRequested):
             self.alerts.append("the patient pressed \"I need help\"")
-        self._log("alert", f"patient pressed: {percept.kind}")
+        self.note("alert", f"patient pressed: {percept.kind}")
 
     def on_journal(self, record: Mapping[str, Any]) -> None:
         """One executor journal record: commit it, and update the live view."""
@@ -340,13 +359,13 @@ class LiveSession:
         elif kind == "action":
             self.actions += 1
             self._refresh_plan()
-            self._log("action", str(record.get("step", "")))
+            self.note("action", str(record.get("step", "")))
         elif kind == "safe_stop":
             self.alerts.append(str(record.get("reason", "")))
         if kind != "action":
             # The same wording as the command line's live view (hriplan.execution.view).
             for line in describe(record, speech=False):
-                self._log(line.kind, line.text.strip())
+                self.note(line.kind, line.text.strip())
         self.publish()
 
     def _refresh_plan(self) -> None:
@@ -390,7 +409,7 @@ class LiveSession:
         self.end_reason = reason
         self.store.set_status(self.session_id, status, end_reason=reason)
         self._result_html = None
-        self._log("status", f"session {status}" + (f": {reason}" if reason else ""))
+        self.note("status", f"session {status}" + (f": {reason}" if reason else ""))
         await self.backend.notify({"type": "ended", "status": status})
         await self.backend.close()
         self.manager.retire(self)
@@ -462,7 +481,7 @@ class SessionManager:
             return None
         live.pairing_code = None
         live.tablet_token = token
-        live._log("tablet", "tablet paired")
+        live.note("tablet", "tablet paired")
         live.publish()
         return live
 
@@ -475,11 +494,10 @@ class SessionManager:
         )
         live.pairing_code = code
         live.tablet_token = None
-        live._log("tablet", "new pairing code issued; the previous tablet is disconnected")
-        socket = live._tablet_socket
-        if socket is not None:
-            live.backend.detach(socket)
-            self._closing.add(asyncio.ensure_future(socket.close(code=4401)))
+        live.note("tablet", "new pairing code issued; the previous tablet is disconnected")
+        closing = live.drop_tablet()
+        if closing is not None:
+            self._closing.add(closing)
             for task in [t for t in self._closing if t.done()]:
                 self._closing.discard(task)
         live.publish()
@@ -564,12 +582,7 @@ class SessionManager:
     async def shutdown(self) -> None:
         """Server stopping: live sessions end as interrupted, answers already stored."""
         for live in list(self._live.values()):
-            if live._task is not None:
-                live._task.cancel()
-                with contextlib.suppress(asyncio.CancelledError, Exception):
-                    await live._task
-            with contextlib.suppress(Exception):
-                await live._finish("interrupted", "the server was shut down", result=None)
+            await live.interrupt("the server was shut down")
 
 
 def _describe_percept(percept: Percept) -> str:
