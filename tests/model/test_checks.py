@@ -189,3 +189,19 @@ def test_a_task_that_passes_the_checks_is_solvable(spec, max_failed) -> None:
     assert result.solved, result.message
     assert result.plan is not None
     assert validate_plan(compiled.domain, compiled.problem, result.plan).valid
+
+
+def test_check_task_finds_lines_of_a_loaded_file(tmp_path) -> None:
+    from hriplan.model import load_task
+
+    path = tmp_path / "t.yaml"
+    path.write_text(
+        "title: x\ncomponents:\n  - id: a\n    acts:\n      - ask: hi?\n        on_fail: boom\n",
+        encoding="utf-8",
+    )
+    [issue] = check_task(load_task(path))
+    assert (issue.line, issue.file, issue.yaml_path) == (
+        6,
+        str(path),
+        "components[0].acts[0].on_fail",
+    )

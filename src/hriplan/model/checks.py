@@ -11,10 +11,11 @@ from __future__ import annotations
 from collections import Counter
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Literal
 
 from hriplan.errors import TaskFileError
-from hriplan.model.loading import LineMap, format_yaml_path
+from hriplan.model.loading import LineMap, format_yaml_path, load_task_with_lines
 from hriplan.model.standard import FLOW_EVENTS, STANDARD_BEHAVIORS, STANDARD_EVENTS
 from hriplan.model.taskfile import ActSpec, Band, ComponentSpec, HintSpec, TaskFile, Text
 
@@ -76,6 +77,16 @@ class _Collector:
         self.add("warning", path, message, hint)
 
 
+def _lines_of_source(task: TaskFile) -> LineMap | None:
+    if task.source_file is None:
+        return None
+    try:
+        loaded, lines = load_task_with_lines(Path(task.source_file))
+    except TaskFileError:
+        return None
+    return lines if loaded == task else None
+
+
 def _languages_of(text: Text | None) -> set[str] | None:
     """Languages a text names explicitly (None: it applies to every language)."""
     if text is None or isinstance(text, str | list):
@@ -84,7 +95,13 @@ def _languages_of(text: Text | None) -> set[str] | None:
 
 
 def check_task(task: TaskFile, lines: LineMap | None = None) -> list[TaskIssue]:
-    """Every problem found in ``task`` (errors first, then warnings, in file order)."""
+    """Every problem found in ``task`` (errors first, then warnings, in file order).
+
+    Lines come from ``lines``, or, for a task loaded from a file that is unchanged since,
+    from that file.
+    """
+    if lines is None:
+        lines = _lines_of_source(task)
     out = _Collector(task, lines)
     behaviors = set(STANDARD_BEHAVIORS) | set(task.behaviors)
     events = set(STANDARD_EVENTS) | set(FLOW_EVENTS) | set(task.events)
