@@ -260,3 +260,22 @@ def test_spanish_session_gets_a_spanish_tablet(web_server: RunningServer) -> Non
         data={"patient_code": "P-ES1", "task": "barthel", "lang": "fr", "csrf_token": token},
     )
     assert refused.status_code == 400 and "unsupported language" in refused.text
+
+
+def test_clean_server_stop_marks_live_sessions_interrupted(tmp_path: Path) -> None:
+    server = start_server(tmp_path / "data")
+    client, token = signed_in(server)
+    client.post("/patients", data={"code": "P-STOP", "csrf_token": token})
+    created = client.post(
+        "/sessions",
+        data={"patient_code": "P-STOP", "task": "barthel", "lang": "en", "csrf_token": token},
+    )
+    session_id = created.headers["location"].rsplit("/", 1)[-1]
+    server.stop()
+    from hriplan.web.storage import Store
+
+    store = Store(server.config.database_url)
+    view = store.session_view(session_id)
+    store.close()
+    assert view is not None and view.status == "interrupted"
+    assert view.end_reason == "the server was shut down"
