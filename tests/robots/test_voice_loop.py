@@ -185,8 +185,8 @@ def test_out_of_grammar_speech_never_becomes_an_answer(
         grammar = grammar_for(
             act, "option", options, synonyms=synonyms, known_word=recognizer.knows
         )
-        # every item hears half of the off-topic sentences, in turn
-        for text in OUT_OF_GRAMMAR[number % 2 :: 2]:
+        # every item hears two of the off-topic sentences, in turn (all of them: -m slow)
+        for text in (OUT_OF_GRAMMAR[(2 * number) % 8], OUT_OF_GRAMMAR[(2 * number + 1) % 8]):
             result = recognizer.recognize(speaker.pcm(text), grammar)
             if result.is_answer:
                 accepted.append((act, text, result.text, result.confidence))
@@ -314,3 +314,24 @@ def test_audio_device_lost_mid_session_hands_over(
     assert "audio device failed" in outcome.finish.reason
     contents = read_journal(tmp_path / "s.jsonl")
     assert contents.ended and contents.of_type("end")[0]["outcome"] == outcome.finish.outcome
+
+
+@pytest.mark.slow
+def test_out_of_grammar_table_over_four_voices(
+    barthel: PreparedTask, recognizer: Recognizer
+) -> None:
+    accepted = []
+    total = 0
+    for voice in PATIENT_VOICES:
+        speaker = Speaker(voice=voice)
+        for act, options, synonyms in barthel_items(barthel):
+            grammar = grammar_for(
+                act, "option", options, synonyms=synonyms, known_word=recognizer.knows
+            )
+            for text in OUT_OF_GRAMMAR:
+                total += 1
+                result = recognizer.recognize(speaker.pcm(text), grammar)
+                if result.is_answer:
+                    accepted.append((voice, act, text, result.text, round(result.confidence, 2)))
+    print(f"\nout-of-grammar accepted: {len(accepted)}/{total}", accepted)
+    assert accepted == []
