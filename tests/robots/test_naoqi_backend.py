@@ -24,9 +24,9 @@ STANDIN = Path(__file__).resolve().parent / "standins" / "naoqi_robot.py"
 
 ANSWERS = {
     "feeding_a1": "independent",
-    "bathing_a1": "dependent",
+    "bathing_a1": "independent",
     "grooming_a1": "needs_help",
-    "dressing_a1": "needs_help",
+    "dressing_a1": "independent",
     "bowels_a1": "occasional_accident",
     "bladder_a1": "continent",
     "toilet_a1": "needs_help",
@@ -116,8 +116,9 @@ def test_barthel_over_naoqi_speech_answers_give_the_score(
     assert outcome.outcome == "completed", outcome.finish.reason
     given = {a.act: (a.value, a.channel) for a in outcome.answers}
     assert given == {act: (value, "speech") for act, value in ANSWERS.items()}
-    total = sum(float(dict(a.extra)["points"]) for a in outcome.answers)
-    assert total == sum(points_of(barthel, act, value) for act, value in ANSWERS.items())
+    expected = sum(points_of(barthel, act, value) for act, value in ANSWERS.items())
+    assert sum(float(dict(a.extra)["points"]) for a in outcome.answers) == expected
+    assert outcome.scores is not None and outcome.scores["total"] == expected
     calls = standin.calls()
     spoken = [c["text"] for c in calls if c["call"] == "ALAnimatedSpeech.say"]
     assert "Which answer describes how you eat?" in spoken

@@ -25,13 +25,11 @@ from hriplan.robots.ros2 import Ros2Robot, decode_percept
 STANDIN = Path(__file__).resolve().parent / "standins" / "ros2_robot.py"
 
 # The patient's answers: every Barthel item, so the expected score is known.
-# (No "independent" where the item also has a "dependent" option: the model's
-# judge currently matches "dependent" inside "independent"; reported.)
 ANSWERS = {
     "feeding_a1": "needs_help",
     "bathing_a1": "dependent",
     "grooming_a1": "independent",
-    "dressing_a1": "needs_help",
+    "dressing_a1": "independent",
     "bowels_a1": "continent",
     "bladder_a1": "occasional_accident",
     "toilet_a1": "needs_help",
@@ -110,8 +108,8 @@ def test_barthel_session_over_ros2_with_a_person_lost_replan(
     points = {a.act: dict(a.extra).get("points") for a in outcome.answers if a.value is not None}
     assert points == {act: expected_points(barthel, {act: value}) for act, value in ANSWERS.items()}
     assert sum(p for p in points.values() if p is not None) == expected_points(barthel, ANSWERS)
-    if outcome.scores is not None:
-        assert outcome.scores.get("total") == expected_points(barthel, ANSWERS)
+    assert outcome.scores is not None
+    assert outcome.scores["total"] == expected_points(barthel, ANSWERS)
     # the stand-in's malformed and unknown messages were logged and ignored
     assert backend.dropped_messages == 1
     assert outcome.stats.ignored_percepts >= 1

@@ -251,6 +251,7 @@ def test_barthel_by_voice_scores_what_the_patient_said(
         assert answer is not None
         expected += next(o.points for o in answer.options if o.id == value)
     assert sum(float(dict(a.extra).get("points", 0)) for a in outcome.answers) == expected
+    assert outcome.scores is not None and outcome.scores["total"] == expected
     assert "Which answer describes how you eat?" in patient.heard
 
 
