@@ -15,7 +15,9 @@ def test_location_context_and_hint_are_printed() -> None:
         hint="close the '(' opened at 2:1",
     )
     assert str(error) == (
-        "d.pddl:3:7: unbalanced parenthesis\n  in (:action move)\n  hint: close the '(' opened at 2:1"
+        "d.pddl:3:7: unbalanced parenthesis\n"
+        "  in (:action move)\n"
+        "  hint: close the '(' opened at 2:1"
     )
     assert isinstance(error, HriplanError)
 

@@ -52,15 +52,16 @@ def test_quick_start_main_job_runs() -> None:
 
 
 def _usage_commands() -> list[list[str]]:
-    """Commands in the Usage section's ```bash blocks that start with `hriplan` and are not
-    marked `# interactive` or `# server`."""
+    """Commands in the Usage section's ```bash blocks that start with `hriplan`, except those
+    marked `# interactive`, `# server` or `# example` (which need a person, a port or files)."""
     usage = README.split("## Usage", 1)[1] if "## Usage" in README else ""
     found: list[list[str]] = []
     for block in re.findall(r"```bash\n(.*?)```", usage, re.S):
         for line in block.splitlines():
             line = line.strip()
-            if not line.startswith("hriplan ") or "#" in line and (
-                "interactive" in line or "server" in line
+            comment = line.partition(" #")[2]
+            if not line.startswith("hriplan ") or any(
+                mark in comment for mark in ("interactive", "server", "example")
             ):
                 continue
             found.append(shlex.split(line.split(" #", 1)[0]))
