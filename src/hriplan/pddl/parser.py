@@ -45,7 +45,9 @@ import difflib
 import gc
 import math
 import re
+import threading
 import warnings
+from collections import OrderedDict
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 from typing import NoReturn, TypeVar
@@ -222,7 +224,7 @@ class _Source:
     re-scans one line.
     """
 
-    __slots__ = ("_lines", "file", "line_starts", "text", "tokens")
+    __slots__ = ("_lines", "file", "line_starts", "text", "tokens", "warned")
 
     def __init__(self, text: str, file: str | None) -> None:
         self.text = text.lower()
@@ -238,6 +240,7 @@ class _Source:
         self.tokens = tokens
         self.line_starts = line_starts
         self._lines: list[str] | None = None
+        self.warned = False
 
     def line_col(self, pos: int) -> tuple[int, int]:
         if not self.tokens:
@@ -270,6 +273,7 @@ class _Source:
         return kind(message, file=self.file, line=line, column=column, context=context, hint=hint)
 
     def warn(self, message: str, pos: int, context: str | None = None) -> None:
+        self.warned = True
         line, column = self.line_col(pos)
         # Reported at the PDDL file's line (not at a line of this module), so the
         # default warning display points the user at the file.
@@ -1463,23 +1467,24 @@ def _mentions_total_time(expression: Expression) -> bool:
 
 
 def _parse(
-    text: str, file: str | None, kind: str, build: Callable[[_Source, _List, str], _T]
+    text: str,
+    file: str | None,
+    kind: str,
+    build: Callable[[_Source, _List, str], _T],
+    src: _Source | None = None,
 ) -> _T:
     # The tree and the model are acyclic, so reference counting frees them; pausing
     # the cycle collector saves it from re-scanning every new node (~25 % of the time).
     collecting = gc.isenabled()
     gc.disable()
     try:
-        return _parse_unpaused(text, file, kind, build)
+        return _parse_unpaused(src or _Source(text, file), kind, build)
     finally:
         if collecting:
             gc.enable()
 
 
-def _parse_unpaused(
-    text: str, file: str | None, kind: str, build: Callable[[_Source, _List, str], _T]
-) -> _T:
-    src = _Source(text, file)
+def _parse_unpaused(src: _Source, kind: str, build: Callable[[_Source, _List, str], _T]) -> _T:
     try:
         forms = _read(src)
     except _Unbalanced as unbalanced:
@@ -1503,11 +1508,34 @@ def _parse_unpaused(
     return build(src, root, name)
 
 
+_DOMAIN_CACHE: OrderedDict[tuple[str, str | None], Domain] = OrderedDict()
+_DOMAIN_CACHE_KEPT = 8
+_DOMAIN_CACHE_LOCK = threading.Lock()
+
+
 def parse_domain(text: str, file: str | None = None) -> Domain:
-    """Parse a domain's text; ``file`` names it in errors and warnings."""
-    return _parse(
-        text, file, "domain", lambda src, root, name: _DomainBuilder(src).build(root, name)
+    """Parse a domain's text; ``file`` names it in errors and warnings.
+
+    The model is immutable, so a text parsed before (same text, same file name)
+    returns the same :class:`Domain` object; texts that raised warnings are not
+    remembered, so their warnings come again on every parse.
+    """
+    key = (text, file)
+    with _DOMAIN_CACHE_LOCK:
+        cached = _DOMAIN_CACHE.get(key)
+        if cached is not None:
+            _DOMAIN_CACHE.move_to_end(key)
+            return cached
+    src = _Source(text, file)
+    domain = _parse(
+        text, file, "domain", lambda s, root, name: _DomainBuilder(s).build(root, name), src
     )
+    if not src.warned:
+        with _DOMAIN_CACHE_LOCK:
+            _DOMAIN_CACHE[key] = domain
+            while len(_DOMAIN_CACHE) > _DOMAIN_CACHE_KEPT:
+                _DOMAIN_CACHE.popitem(last=False)
+    return domain
 
 
 def parse_problem(text: str, domain: Domain | None = None, file: str | None = None) -> Problem:
