@@ -39,6 +39,20 @@ scoring:
   method: sum
   max: 2
 """
+RECORDING_SPEECH = """
+window.__spoken = [];
+Object.defineProperty(window, "speechSynthesis", {
+  configurable: true,
+  value: {
+    speak(utterance) {
+      window.__spoken.push([utterance.text, utterance.lang]);
+      setTimeout(() => utterance.onend && utterance.onend(), 5);
+    },
+    cancel() {},
+    getVoices() { return []; },
+  },
+});
+"""
 BROKEN_TASK = MOOD_TASK.replace("          type: option\n", "          tpye: option\n", 1)
 
 
@@ -104,8 +118,10 @@ def test_editor_error_next_to_field_then_fixed_task_plays(
     console.goto(base + "/console")
     steps.register_patient(console, "P-ED1")
     session_id, code = steps.create_session(console, "P-ED1", "mood-check")
-    # A phone-sized screen this time (the session tests use a tablet-sized one).
+    # A phone-sized screen this time (the session tests use a tablet-sized one), with a
+    # speech synthesiser that records what the page asks it to say.
     tablet = browser.new_context(viewport={"width": 390, "height": 844}).new_page()
+    tablet.add_init_script(RECORDING_SPEECH)
     steps.pair_tablet(tablet, base, code)
     steps.start(console)
     answers = {"Did you sleep well last night?": "yes", "Do you enjoy your food?": "no"}
@@ -115,6 +131,9 @@ def test_editor_error_next_to_field_then_fixed_task_plays(
             steps.screenshot(tablet, tmp_path / "screens", "phone-question")
         steps.tap(tablet, answers[question])
     assert steps.wait_final(console) == "finished"
+    spoken = [tuple(item) for item in tablet.evaluate("window.__spoken")]
+    assert ("Did you sleep well last night?", "en") in spoken
+    assert ("Do you enjoy your food?", "en") in spoken
     stored = {a.component: a.value for a in web_server.store.answers(session_id)}
     assert stored == {"sleep": "yes", "appetite": "no"}
     assert steps.score_shown(console) == "1"
