@@ -259,6 +259,8 @@ class _JoinStep:
     key_terms: tuple[str, ...]
     bind_positions: tuple[tuple[int, str], ...]
     check_positions: tuple[tuple[int, str], ...]
+    check_pairs: tuple[tuple[int, int], ...] = ()
+    """``check_positions`` as (position, position binding the same variable in this atom)."""
 
 
 @dataclass(slots=True)
@@ -319,9 +321,12 @@ def _plan_join(
         bound.update(t for t in body[start][1] if is_variable(t))
     steps: list[_JoinStep] = []
     while remaining:
+        # fully bound atoms first (pure checks never multiply the bindings), then the
+        # atom with the most bound terms
         best = max(
             remaining,
             key=lambda i: (
+                all(not is_variable(t) or t in bound for t in body[i][1]),
                 sum(1 for t in body[i][1] if not is_variable(t) or t in bound),
                 static[i],
                 -i,
@@ -344,9 +349,15 @@ def _plan_join(
                 binds.append((pos, term))
                 newly.add(term)
         bound |= newly
+        first = {var: pos for pos, var in binds}
         steps.append(
             _JoinStep(
-                predicate, tuple(key_positions), tuple(key_terms), tuple(binds), tuple(checks)
+                predicate,
+                tuple(key_positions),
+                tuple(key_terms),
+                tuple(binds),
+                tuple(checks),
+                tuple((pos, first[var]) for pos, var in checks),
             )
         )
     free = tuple(v for v in variables if v.name not in bound)
@@ -405,19 +416,20 @@ class _Reachability:
 
     # -- rules
     def build(self) -> None:
-        """Rules and effect templates, reused when the same domain object is grounded
+        """Rules and effect templates, reused when an equal domain is grounded
         again with the same objects and the same fluent/static split (a session per
         patient grounds the same compiled domain over and over)."""
         ctx = self.ctx
         key = (
-            id(ctx.domain),
+            ctx.domain.name,
             ctx.fluent_predicates,
             ctx.fluent_functions,
             tuple(sorted(ctx.by_type.items())),
         )
         with _COMPILED_LOCK:
             cached = _COMPILED.get(key)
-            if cached is not None and cached[0] is ctx.domain:
+            # by content: an equal domain (another parse of the same text) compiles the same
+            if cached is not None and (cached[0] is ctx.domain or cached[0] == ctx.domain):
                 _, self.rules, self.triggers, self.arming, self.effects = cached
                 _COMPILED.move_to_end(key)
                 return
@@ -551,8 +563,17 @@ class _Reachability:
         for atom in ctx.may_become_true:
             self.add_atom((atom.predicate, atom.args))
         missing = [rule.missing for rule in self.rules]
+        # a rule whose body has a static predicate without any true atom can never fire
+        # (in a task that does not use, say, hints, the rules needing `hint ?l ?h`)
+        atoms_of = self.atoms_of
         for rule in self.rules:
-            if not rule.has_fluent_body and not rule.missing:
+            if any(
+                flag and predicate not in atoms_of
+                for flag, (predicate, _) in zip(rule.static_flags, rule.body, strict=True)
+            ):
+                missing[rule.index] = -1
+        for rule in self.rules:
+            if not rule.has_fluent_body and not missing[rule.index]:
                 self.join(rule, -1, {})
         position = 0
         triggers = self.triggers
@@ -564,9 +585,10 @@ class _Reachability:
                 self.check_time()
             if not args:
                 for rule in arming.get(predicate, ()):
-                    missing[rule.index] -= 1
-                    if not missing[rule.index]:
-                        self.join(rule, -1, {})
+                    if missing[rule.index] > 0:
+                        missing[rule.index] -= 1
+                        if not missing[rule.index]:
+                            self.join(rule, -1, {})
             for rule, body_pos in triggers.get(predicate, ()):
                 if missing[rule.index]:
                     continue
@@ -584,7 +606,10 @@ class _Reachability:
             plan = _plan_join(rule.body, start, rule.variables, rule.static_flags)
             rule.plans[start] = plan
         steps, free = plan
-        self._join_from(rule, steps, 0, free, binding)
+        if steps:
+            self._join_from(rule, steps, 0, free, binding)
+        else:
+            self._complete(rule, free, binding)
 
     def _join_from(
         self,
@@ -594,19 +619,27 @@ class _Reachability:
         free: tuple[TypedName, ...],
         binding: Mapping_,
     ) -> None:
-        if depth == len(steps):
-            self._complete(rule, free, binding)
-            return
         step = steps[depth]
         key = tuple([binding.get(t, t) for t in step.key_terms])
-        checks = step.check_positions
-        for args in self.lookup(step.predicate, step.key_positions, key):
-            extended = dict(binding)
-            for pos, var in step.bind_positions:
-                extended[var] = args[pos]
-            if checks and any(extended[var] != args[pos] for pos, var in checks):
+        matches = self.lookup(step.predicate, step.key_positions, key)
+        if not matches:
+            return
+        pairs = step.check_pairs
+        binds = step.bind_positions
+        last = depth + 1 == len(steps)
+        for args in matches:
+            if pairs and any(args[pos] != args[other] for pos, other in pairs):
                 continue
-            self._join_from(rule, steps, depth + 1, free, extended)
+            if binds:
+                extended = binding.copy()
+                for pos, var in binds:
+                    extended[var] = args[pos]
+            else:  # a pure check: the binding is not changed, so it need not be copied
+                extended = binding
+            if last:
+                self._complete(rule, free, extended)
+            else:
+                self._join_from(rule, steps, depth + 1, free, extended)
 
     def join_bindings(
         self, steps: list[_JoinStep], free: tuple[TypedName, ...], binding: Mapping_
@@ -783,6 +816,39 @@ def _combine(
     return {v: w / rc for v, w in lw.items()}, lc / rc
 
 
+_LinearTemplate = tuple[tuple[tuple[str, tuple[str, ...], float], ...], float]
+"""A lifted linear expression: (function, lifted arguments, weight) parts and a constant."""
+
+
+def _lifted_linear(expr: Expression) -> _LinearTemplate | None:
+    """``expr`` as weighted fluent terms plus a constant, before grounding (None when
+    it is not linear as written, e.g. a product of two fluents: grounded the slow way)."""
+    if isinstance(expr, Number):
+        return (), expr.value
+    if isinstance(expr, FluentRef):
+        return ((expr.function, expr.args, 1.0),), 0.0
+    if isinstance(expr, Negate):
+        inner = _lifted_linear(expr.operand)
+        if inner is None:
+            return None
+        return tuple((f, a, -w) for f, a, w in inner[0]), -inner[1]
+    left = _lifted_linear(expr.left)
+    right = _lifted_linear(expr.right)
+    if left is None or right is None:
+        return None
+    if expr.op in "+-":
+        sign = 1.0 if expr.op == "+" else -1.0
+        return left[0] + tuple((f, a, sign * w) for f, a, w in right[0]), left[1] + sign * right[1]
+    if expr.op == "*":
+        if not left[0]:
+            left, right = right, left
+        if right[0]:
+            return None
+        factor = right[1]
+        return tuple((f, a, w * factor) for f, a, w in left[0]), left[1] * factor
+    return None
+
+
 class _Instantiator:
     def __init__(self, ctx: LiftedContext, reach: _Reachability) -> None:
         self.ctx = ctx
@@ -795,6 +861,7 @@ class _Instantiator:
         self.var_ids: dict[AtomKey, int] = {}
         self._variables_of: dict[int, tuple[str, ...]] = {}
         self._cache: dict[tuple[int, tuple[str, ...]], object] = {}
+        self._templates: dict[int, tuple[_LinearTemplate | None, Expression, Expression, str]] = {}
         self._effects: dict[tuple[int, tuple[str, ...]], object] = {}
 
     def _key(
@@ -890,14 +957,50 @@ class _Instantiator:
             return None
         return _combine(expr.op, left, right)
 
+    def _template(
+        self, cmp: Comparison
+    ) -> tuple[_LinearTemplate | None, Expression, Expression, str]:
+        """``cmp`` as ``high - low op 0`` and the lifted linear form of ``high - low``."""
+        found = self._templates.get(id(cmp))
+        if found is None:
+            if cmp.op in ("<", "<="):
+                high, low = cmp.right, cmp.left
+                op = ">" if cmp.op == "<" else ">="
+            else:
+                high, low = cmp.left, cmp.right
+                op = {">": ">", ">=": ">=", "=": "=="}[cmp.op]
+            found = (_lifted_linear(BinaryOp("-", high, low)), high, low, op)
+            self._templates[id(cmp)] = found
+        return found
+
+    def _ground_template(
+        self, template: _LinearTemplate, mapping: Mapping_
+    ) -> tuple[dict[int, float], float]:
+        """Weights and constant of a lifted linear form under ``mapping``."""
+        parts, constant = template
+        weights: dict[int, float] = {}
+        fluent_functions = self.ctx.fluent_functions
+        static_values = self.ctx.static_values
+        for function, args, weight in parts:
+            key = (function, tuple([mapping.get(a, a) for a in args]) if args else ())
+            if function in fluent_functions:
+                var = self.var(key)
+                weights[var] = weights.get(var, 0.0) + weight
+            else:
+                value = static_values.get(key)
+                if value is None:
+                    raise _Undefined
+                constant += weight * value
+        return weights, constant
+
     def comparison(self, cmp: Comparison, mapping: Mapping_) -> tuple[NumExpr, str] | bool:
-        if cmp.op in ("<", "<="):
-            high, low = cmp.right, cmp.left
-            op = ">" if cmp.op == "<" else ">="
+        template, high, low, op = self._template(cmp)
+        if template is not None:
+            difference: tuple[dict[int, float], float] | None = self._ground_template(
+                template, mapping
+            )
         else:
-            high, low = cmp.left, cmp.right
-            op = {">": ">", ">=": ">=", "=": "=="}[cmp.op]
-        difference = self._linear(BinaryOp("-", high, low), mapping)
+            difference = self._linear(BinaryOp("-", high, low), mapping)
         expr: NumExpr
         if difference is None:
             expr = simplify(
