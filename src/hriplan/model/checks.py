@@ -370,7 +370,8 @@ def _check_answer(
 
 def _check_references(out: _Collector, task: TaskFile) -> None:
     """``recall_of``/``previous_act`` and scoring ids must name acts of the task."""
-    known = _known_act_ids(task)
+    acts = _acts_by_qualified_id(task)
+    known = acts.keys()
     for ci, component in enumerate(task.components):
         for ai, act in enumerate(component.acts):
             correct = act.answer.correct if act.answer else None
@@ -385,7 +386,7 @@ def _check_references(out: _Collector, task: TaskFile) -> None:
                         "write `component.act` with the act's id (set `id:` on that act)",
                     )
             if correct.recall_of is not None:
-                source = _find_act(task, _qualify(correct.recall_of, component.id))
+                source = acts.get(_qualify(correct.recall_of, component.id))
                 if source is not None and (
                     source.answer is None
                     or source.answer.correct is None
@@ -406,14 +407,14 @@ def _known_act_ids(task: TaskFile) -> set[str]:
     return {f"{c.id}.{a.id}" for c in task.components for a in c.acts if a.id}
 
 
-def _find_act(task: TaskFile, qualified: str) -> ActSpec | None:
-    component_id, _, act_id = qualified.partition(".")
+def _acts_by_qualified_id(task: TaskFile) -> dict[str, ActSpec]:
+    """Acts with an id, by ``component.act`` (the first one where ids repeat)."""
+    acts: dict[str, ActSpec] = {}
     for component in task.components:
-        if component.id == component_id:
-            for act in component.acts:
-                if act.id == act_id:
-                    return act
-    return None
+        for act in component.acts:
+            if act.id:
+                acts.setdefault(f"{component.id}.{act.id}", act)
+    return acts
 
 
 def _check_scoring(out: _Collector, task: TaskFile) -> None:

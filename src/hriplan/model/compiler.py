@@ -160,7 +160,6 @@ def resolve_interaction(task: TaskFile, domain: Domain | None = None) -> Interac
 
     nominal = [c for c in task.components if c.alternative_for is None]
     positions = {c.id: index for index, c in enumerate(nominal)}
-    {c.id: c for c in task.components}
     alternative_of: dict[str, str] = {}
     for index, spec in enumerate(task.components):
         if spec.alternative_for is not None:
@@ -213,15 +212,18 @@ def resolve_interaction(task: TaskFile, domain: Domain | None = None) -> Interac
     )
 
 
-def _expanded(spec: ComponentSpec, task: TaskFile) -> list[tuple[ActSpec, ActKind, int | None]]:
-    """The component's acts with option-reading acts inserted: (spec, kind, option index)."""
-    acts: list[tuple[ActSpec, ActKind, int | None]] = []
-    for act in spec.acts:
+def _expanded(
+    spec: ComponentSpec, task: TaskFile
+) -> list[tuple[int, ActSpec, ActKind, int | None]]:
+    """The component's acts with option-reading acts inserted:
+    (index of the act in the file, spec, kind, option index)."""
+    acts: list[tuple[int, ActSpec, ActKind, int | None]] = []
+    for index, act in enumerate(spec.acts):
         kind = _act_kind(act)
         read = act.read_options if act.read_options is not None else task.defaults.read_options
         if kind == "ask" and read and act.answer is not None:
-            acts.extend((act, "option", i) for i in range(len(act.answer.options)))
-        acts.append((act, kind, None))
+            acts.extend((index, act, "option", i) for i in range(len(act.answer.options)))
+        acts.append((index, act, kind, None))
     return acts
 
 
@@ -248,7 +250,7 @@ def _resolve_component(
     languages = tuple(task.languages)
     name = component_names[spec.id]
     expanded = _expanded(spec, task)
-    directive_indices = [i for i, (_, kind, _) in enumerate(expanded) if kind in ("ask", "do")]
+    directive_indices = [i for i, (_, _, kind, _) in enumerate(expanded) if kind in ("ask", "do")]
     has_farewell = any(act.farewell for act in spec.acts)
     mode = task.defaults.restoration_point
     explicit_restoration = any(act.restoration_point for act in spec.acts)
@@ -259,8 +261,8 @@ def _resolve_component(
     acts: list[CommunicativeAct] = []
     hints: list[CommunicativeAct] = []
     resolve_behavior = behavior_name
-    for i, (act, kind, option_index) in enumerate(expanded):
-        act_path = f"{path}.acts[{spec.acts.index(act)}]"
+    for i, (act_index, act, kind, option_index) in enumerate(expanded):
+        act_path = f"{path}.acts[{act_index}]"
         before_first = not directive_indices or i < directive_indices[0]
         after_last = bool(directive_indices) and i > directive_indices[-1]
         if kind == "option":
@@ -522,6 +524,13 @@ class CompiledTask:
         return {e.name: e for e in self.interaction.events}
 
     @cached_property
+    def _acts_by_id(self) -> dict[str, CommunicativeAct]:
+        acts: dict[str, CommunicativeAct] = {}
+        for act in self._acts.values():
+            acts.setdefault(act.qualified_id, act)
+        return acts
+
+    @cached_property
     def _behaviors(self) -> dict[str, Behavior]:
         return {b.name: b for b in self.interaction.behaviors}
 
@@ -544,10 +553,7 @@ class CompiledTask:
 
     def act_by_id(self, qualified_id: str) -> CommunicativeAct:
         """An act by ``component.act`` id (``feeding.a1``)."""
-        for act in self._acts.values():
-            if act.qualified_id == qualified_id:
-                return act
-        raise KeyError(qualified_id)
+        return self._acts_by_id[qualified_id]
 
     def problem_text(self) -> str:
         """The problem as PDDL text."""
