@@ -39,6 +39,14 @@ SILENCE_RMS = 300.0
 #: off-topic speech forced onto a phrase mostly scores below 0 (docs/robots.md).
 MIN_CONFIDENCE = 0.5
 
+#: The phone loop hears at most this many phones per phone of the phrase. Over the
+#: Barthel answers it hears 0.2…1.1 (it misses phones more than it adds them).
+MAX_PHONE_RATIO = 1.15
+
+#: Longest speech per phone of the phrase (s): about 80 words a minute. Slower
+#: speakers need a higher ``max_seconds_per_phone``.
+MAX_SECONDS_PER_PHONE = 0.15
+
 #: Cepstral mean normalisation over each whole utterance: results do not depend
 #: on what was heard before (pocketsphinx's default "live" mode adapts across
 #: utterances, so the same answer could score differently later in a session).
@@ -110,9 +118,11 @@ class Recognizer:
         lang: str = "en",
         *,
         min_confidence: float = MIN_CONFIDENCE,
+        max_seconds_per_phone: float = MAX_SECONDS_PER_PHONE,
     ) -> None:
         self.lang = lang
         self.min_confidence = min_confidence
+        self.max_seconds_per_phone = max_seconds_per_phone
         hmm, dictionary = model_paths(lang)
         from pocketsphinx import Decoder  # type: ignore[import-untyped]
 
@@ -163,8 +173,8 @@ class Recognizer:
         score = logmath.log(hypothesis.score) if hypothesis.score > 0 else -1e9
         return hypothesis.hypstr, float(score)
 
-    def _phone_loop_score(self, pcm: bytes) -> tuple[float, int]:
-        """The score of free phone decoding of ``pcm`` and its number of frames."""
+    def _phone_loop_score(self, pcm: bytes) -> tuple[float, int, int]:
+        """Free phone decoding of ``pcm``: its score, frames, and phones (silence aside)."""
         with self._lock:
             phones = self._phones
             phones.start_utt()
@@ -174,17 +184,24 @@ class Recognizer:
             frames = int(phones.n_frames())
             logmath = phones.get_logmath()
         if hypothesis is None or hypothesis.score <= 0:
-            return -1e9, max(frames, 1)
-        return float(logmath.log(hypothesis.score)), max(frames, 1)
+            return -1e9, max(frames, 1), 0
+        heard = sum(1 for phone in hypothesis.hypstr.split() if phone != "SIL")
+        return float(logmath.log(hypothesis.score)), max(frames, 1), heard
+
+    def phone_count(self, text: str) -> int:
+        """Phones of ``text`` by the pronunciation dictionary (first pronunciations)."""
+        return sum(len((self._decoder.lookup_word(word) or "").split()) for word in text.split())
 
     def recognize(self, pcm: bytes, grammar: AnswerGrammar) -> Recognition:
         """Decode one utterance (16 kHz mono s16 PCM) against ``grammar``.
 
-        A phrase the grammar decoder finds is kept only when its score is close
-        to (in practice: above) that of an unconstrained phone loop over the same
-        audio: ``confidence`` = (grammar score − phone-loop score) per frame. Speech
-        that is none of the phrases fits the phone loop much better than any
-        phrase, and is rejected.
+        A phrase the grammar decoder finds is kept only when (1) its score is
+        close to (in practice: above) that of an unconstrained phone loop over the
+        same audio: ``confidence`` = (grammar score − phone-loop score) per frame;
+        speech that is none of the phrases fits the phone loop much better than
+        any phrase; and (2) neither the phone loop nor the length of the speech
+        says that clearly more was said than the phrase holds (a longer sentence
+        forced onto a short phrase).
         """
         started = time.perf_counter()
         speech = speech_seconds(pcm)
@@ -194,10 +211,14 @@ class Recognizer:
         value = grammar.match(text)
         confidence = 0.0
         if value is not None:
-            phone_score, frames = self._phone_loop_score(pcm)
+            phone_score, frames, heard = self._phone_loop_score(pcm)
             confidence = (score - phone_score) / frames
             if confidence < self.min_confidence:
                 value = None
+            else:
+                phones = max(1, self.phone_count(text))
+                if heard > MAX_PHONE_RATIO * phones or speech > self.max_seconds_per_phone * phones:
+                    value = None  # clearly more was said than the phrase holds
         elapsed = time.perf_counter() - started
         if value is None:
             return Recognition(
