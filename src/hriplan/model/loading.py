@@ -283,6 +283,11 @@ class SourceLineMap(LineMap):
         self._composed = False
         self._keys: dict[int, dict[str, tuple[Node, Node]]] = {}
 
+    @property
+    def composed(self) -> bool:
+        """Whether a line has been asked for (and the node tree therefore built)."""
+        return self._composed
+
     def _tree(self) -> Node | None:
         if not self._composed:
             loader = TaskYamlLoader(self._text)
