@@ -169,3 +169,72 @@ def test_robot_dying_mid_session_hands_over_with_the_journal_intact(
 def test_payload_decoding_never_raises(payload: str, expected: str | None) -> None:
     percept: Any = decode_percept(payload)
     assert (percept.kind if percept is not None else None) == expected
+
+
+def _drain(backend: Ros2Robot) -> list[Any]:
+    """Percepts still waiting in the back end's queue."""
+    queue = backend._queue
+    items = []
+    while not queue.empty():
+        items.append(queue.get_nowait())
+    return items
+
+
+def test_battery_stop_and_help_reach_the_session_as_percepts(
+    tmp_path: Path, standin_process: list[subprocess.Popen[bytes]]
+) -> None:
+    """Battery on std_msgs/Float32, stop and help through std_srvs/Trigger services."""
+    import rclpy
+    from rclpy.context import Context
+    from rclpy.executors import SingleThreadedExecutor
+    from std_msgs.msg import Float32
+    from std_srvs.srv import Trigger
+
+    from hriplan.robots.base import BatteryLow, DoctorRequested, SessionInfo, StopPressed
+    from hriplan.robots.ros2.backend import reliable_qos
+
+    process, _ = start_standin(tmp_path)
+    standin_process.append(process)
+
+    async def scenario() -> list[Any]:
+        backend = Ros2Robot(connect_timeout_s=15.0)
+        await backend.connect(SessionInfo(session_id="s", task="barthel"))
+        context = Context()
+        rclpy.init(context=context)
+        node = rclpy.create_node("panel", context=context)
+        battery = node.create_publisher(Float32, backend.topics.battery, reliable_qos())
+        stop = node.create_client(Trigger, backend.topics.stop)
+        help_ = node.create_client(Trigger, backend.topics.request_help)
+        executor = SingleThreadedExecutor(context=context)
+        executor.add_node(node)
+        try:
+            assert stop.wait_for_service(timeout_sec=10) and help_.wait_for_service(timeout_sec=10)
+            deadline = time.monotonic() + 10
+            while battery.get_subscription_count() == 0 and time.monotonic() < deadline:
+                await asyncio.sleep(0.01)
+            for level in (0.5, 0.15, 0.12):  # one BatteryLow for the crossing, not two
+                message = Float32()
+                message.data = level
+                battery.publish(message)
+            for client in (stop, help_):
+                future = client.call_async(Trigger.Request())
+                executor.spin_until_future_complete(future, timeout_sec=10)
+                assert future.result() is not None and future.result().success
+            percepts = [await asyncio.wait_for(backend.receive(), 10) for _ in range(3)]
+            await asyncio.sleep(0.2)
+            extra = [p for p in [*_drain(backend)] if not isinstance(p, BaseException)]
+            assert extra == [], "one BatteryLow for one crossing of the threshold"
+            return percepts
+        finally:
+            executor.shutdown()
+            node.destroy_node()
+            context.try_shutdown()
+            await backend.close()
+
+    percepts = asyncio.run(scenario())
+    kinds = sorted(type(p).__name__ for p in percepts)
+    assert kinds == sorted(["BatteryLow", "StopPressed", "DoctorRequested"])
+    low = next(p for p in percepts if isinstance(p, BatteryLow))
+    assert low.level == pytest.approx(0.15)
+    assert any(isinstance(p, StopPressed) for p in percepts)
+    assert any(isinstance(p, DoctorRequested) for p in percepts)
