@@ -174,3 +174,57 @@ def test_killing_the_endpoint_mid_session_hands_over_with_the_journal_intact(
     answered = [a for a in contents.answers if a.get("value") is not None]
     assert answered and all(a["act"] in ANSWERS for a in answered)
     assert contents.of_type("end")[0]["outcome"] == outcome.finish.outcome
+
+
+def test_almemory_events_become_percepts(tmp_path: Path, standins: list[Standin]) -> None:
+    """People detection, battery and the head button, raised in the robot's ALMemory."""
+    import qi
+
+    from hriplan.robots.base import (
+        BatteryLow,
+        DoctorRequested,
+        PersonDetected,
+        PersonLost,
+        SessionInfo,
+        StopPressed,
+    )
+
+    standin = Standin(tmp_path)
+    standins.append(standin)
+
+    async def scenario() -> list[object]:
+        backend = NaoqiRobot(standin.url)
+        await backend.connect(SessionInfo(session_id="s", task="barthel"))
+        panel = qi.Session()
+        panel.connect(standin.url)
+        memory = panel.service("ALMemory")
+        try:
+            for key, value in (
+                ("ALBasicAwareness/HumanLost", 0),
+                ("ALBasicAwareness/HumanLost", 0),  # still lost: no second percept
+                ("ALBasicAwareness/HumanTracked", 3),
+                ("BatteryChargeChanged", 55),
+                ("BatteryChargeChanged", 12),
+                ("BatteryChargeChanged", 11),  # still low: no second percept
+                ("BatteryChargeChanged", "unreadable"),
+                ("MiddleTactilTouched", 1.0),
+                ("MiddleTactilTouched", 0.0),  # released
+                ("hriplan/HelpRequested", 1),
+            ):
+                memory.raiseEvent(key, value)
+            percepts = [await asyncio.wait_for(backend.receive(), 10) for _ in range(5)]
+            await asyncio.sleep(0.2)
+            assert backend._queue.empty()
+            assert backend.ignored_events == 1
+            return percepts
+        finally:
+            panel.close()
+            await backend.close()
+
+    percepts = asyncio.run(scenario())
+    # qi may run signal callbacks on several threads: compare as a multiset
+    kinds = sorted(type(p).__name__ for p in percepts)
+    expected = [PersonLost, PersonDetected, BatteryLow, StopPressed, DoctorRequested]
+    assert kinds == sorted(kind.__name__ for kind in expected)
+    low = next(p for p in percepts if isinstance(p, BatteryLow))
+    assert low.level == 0.12
