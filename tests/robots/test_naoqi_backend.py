@@ -212,6 +212,7 @@ def test_almemory_events_become_percepts(tmp_path: Path, standins: list[Standin]
                 ("hriplan/HelpRequested", 1),
             ):
                 memory.raiseEvent(key, value)
+                await asyncio.sleep(0.02)  # sensors report one after the other
             percepts = [await asyncio.wait_for(backend.receive(), 10) for _ in range(5)]
             await asyncio.sleep(0.2)
             assert backend._queue.empty()

@@ -207,6 +207,7 @@ class NaoqiRobot(QueueRobotBackend):
         self._listen: Listen | None = None
         self._listen_timer: asyncio.TimerHandle | None = None
         self._lock = threading.Lock()
+        self._event_lock = threading.Lock()
         self._battery_low = False
         self._human_present: bool | None = None
         self._link_up = threading.Event()
@@ -438,7 +439,8 @@ class NaoqiRobot(QueueRobotBackend):
     def _event_handler(self, key: str) -> Callable[[Any], None]:
         def handle(value: Any) -> None:
             try:
-                self._on_event(key, value)
+                with self._event_lock:  # qi may call back from several threads
+                    self._on_event(key, value)
             except Exception as error:  # an odd value must never kill qi's callback thread
                 self.ignored_events += 1
                 LOG.warning("naoqi: event %s with value %.200r ignored: %s", key, value, error)
