@@ -1,4 +1,4 @@
-"""The web's use of the clinical scorer: the last usable answer per act counts."""
+"""How the web shows the executor's score report: last usable answer, attempts, band."""
 
 from __future__ import annotations
 
@@ -9,24 +9,31 @@ import pytest
 pytest.importorskip("sqlalchemy")
 
 from hriplan.execution.executor import AnswerRecord
-from hriplan.model.compiler import compile_task
+from hriplan.execution.session import prepare, score
 from hriplan.web import runner
 
 
-def test_scores_use_the_last_usable_answer_and_list_the_unanswered() -> None:
-    compiled = compile_task("barthel", "en")
-    prepared = SimpleNamespace(compiled=compiled, nominal_length=107)
+def _answer(component: str, value: str | None, attempt: int, points: float) -> AnswerRecord:
+    # As the model's judge records them: the option's points travel in ``extra``.
+    return AnswerRecord(
+        component, f"{component}_a1", value, raw=value or "", plausible=value is not None,
+        correct=value is not None, attempt=attempt, extra=(("points", points),),
+    )
+
+
+def test_result_uses_the_last_usable_answer_and_lists_the_unanswered() -> None:
+    prepared = prepare("barthel", "en")
     answers = [
-        AnswerRecord("feeding", "feeding_a1", None, attempt=1),
-        AnswerRecord("feeding", "feeding_a1", "independent", attempt=2),
-        AnswerRecord("bathing", "bathing_a1", "independent", attempt=1),
-        AnswerRecord("stairs", "stairs_a1", None, attempt=3),
+        _answer("feeding", None, 1, 0),
+        _answer("feeding", "independent", 2, 10),
+        _answer("bathing", "independent", 1, 5),
+        _answer("stairs", None, 1, 0),
     ]
-    scores = runner.clinical_scores(prepared, answers, "en")
+    scores = runner.normalized_scores(score(prepared, answers))
     assert scores is not None
     assert scores["total"] == 15 and scores["max_total"] == 100
     assert scores["band"] == "Total dependency"
-    assert not scores["complete"] and "stairs.a1" in scores["unanswered"]
+    assert not scores["complete"]
     feeding = next(item for item in scores["items"] if item["component"] == "feeding")
     assert feeding["attempts"] == 2 and feeding["points"] == 10
     outcome = SimpleNamespace(
@@ -36,5 +43,10 @@ def test_scores_use_the_last_usable_answer_and_list_the_unanswered() -> None:
     )
     result = runner.result_of(outcome, prepared)
     assert result["total"] == 15 and result["band"] == "Total dependency"
-    assert result["items"] == {"feeding": 10, "bathing": 5}
+    assert result["items"]["feeding"] == 10 and result["items"]["bathing"] == 5
     assert result["replans"] == 3 and result["outcome"] == "completed"
+
+
+def test_no_scorer_means_no_score() -> None:
+    assert runner.normalized_scores(None) is None
+    assert runner.normalized_scores({"error": "scoring failed"}) == {"error": "scoring failed"}

@@ -10,11 +10,10 @@ so the driver ends the session with its safe stop.
 from __future__ import annotations
 
 import asyncio
-import dataclasses
 import hashlib
 import os
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -135,6 +134,7 @@ async def run_session(live: LiveSession) -> Outcome:
         default_limits,
         end_record,
         new_core,
+        score,
         session_header,
     )
     from hriplan.planner.backends import get_planner
@@ -171,7 +171,7 @@ async def run_session(live: LiveSession) -> Outcome:
         live.core = core
         live.compiled = prepared.compiled
         drive = await run_realtime(core, backend)
-        scores = clinical_scores(prepared, core.answers, live.language)
+        scores = normalized_scores(score(prepared, core.answers))
         outcome = SessionOutcome(
             session_id=live.session_id,
             task=live.task_name,
@@ -241,31 +241,16 @@ def _item_points(items: Any) -> dict[str, Any]:
     return points
 
 
-def clinical_scores(prepared: Any, answers: Sequence[Any], lang: str) -> dict[str, Any] | None:
-    """Score the executor's answers with ``hriplan.clinical.score_session``.
-
-    The last usable answer of each act counts (keyed ``component.act``, with its attempt);
-    acts never answered are the report's ``unanswered``. ``None`` if the scorer is absent.
-    """
-    try:
-        from hriplan.clinical import RecordedAnswer, score_session
-    except ImportError:
+def normalized_scores(scores: Mapping[str, Any] | None) -> dict[str, Any] | None:
+    """The executor's score report (``hriplan.execution.session.score``) as the result page
+    reads it: whole numbers without ``.0``, ``max_total``, and ``complete``."""
+    if scores is None:
         return None
-    compiled = prepared.compiled
-    recorded: dict[str, Any] = {}
-    for answer in answers:
-        if answer.value is None:
-            continue
-        try:
-            key = compiled.act(answer.act).qualified_id
-        except KeyError:
-            continue
-        recorded[key] = RecordedAnswer(raw=answer.value, attempts=answer.attempt)
-    report = score_session(compiled, recorded, lang=lang)
-    data = dataclasses.asdict(report)
-    data["max_total"] = _plain_number(report.max)
-    data["total"] = _plain_number(report.total)
-    data["complete"] = not report.unanswered
+    data = dict(scores)
+    if "total" in data:
+        data["total"] = _plain_number(data.get("total"))
+        data["max_total"] = _plain_number(data.get("max"))
+        data["complete"] = not data.get("unanswered")
     return data
 
 
