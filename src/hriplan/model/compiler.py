@@ -576,7 +576,7 @@ def compile_task(
     With ``check`` (the default) a task with errors raises the first one as TaskFileError.
     """
     from hriplan.model.checks import check_task, raise_first_error
-    from hriplan.model.loading import load_task_with_lines
+    from hriplan.model.loading import load_task_with_lines, paused_gc
 
     lines = None
     if not isinstance(task, TaskFile):
@@ -591,8 +591,9 @@ def compile_task(
             yaml_path="languages",
             hint=f"use one of: {', '.join(task.languages)}",
         )
-    interaction = resolve_interaction(task, domain)
-    problem = build_problem(interaction, domain)
+    with paused_gc():  # many small objects, none cyclic (see paused_gc)
+        interaction = resolve_interaction(task, domain)
+        problem = build_problem(interaction, domain)
     return CompiledTask(
         task=task, interaction=interaction, domain=domain, problem=problem, lang=lang
     )

@@ -6,8 +6,10 @@ on, so that a clinician can find and fix it.
 
 from __future__ import annotations
 
+import gc
 import re
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from functools import lru_cache
 from importlib import resources
 from pathlib import Path
@@ -220,19 +222,37 @@ def load_yaml_data(text: str) -> Any:
     pass; documents with explicit tags, merge keys, timestamps or recursive aliases go
     through PyYAML's constructor (TaskYamlLoader) instead. Raises yaml.YAMLError.
     """
-    if _HAVE_LIBYAML:
-        composer = _PlainComposer(text)
-        try:
-            root = composer.get_single_node()
-        finally:
-            composer.dispose()
-        if root is None:
-            return None
-        try:
-            return _node_data(root)
-        except _Unusual:
-            pass
-    return _plain(yaml.load(text, Loader=TaskYamlLoader))  # a safe loader
+    with paused_gc():
+        if _HAVE_LIBYAML:
+            composer = _PlainComposer(text)
+            try:
+                root = composer.get_single_node()
+            finally:
+                composer.dispose()
+            if root is None:
+                return None
+            try:
+                return _node_data(root)
+            except _Unusual:
+                pass
+        return _plain(yaml.load(text, Loader=TaskYamlLoader))  # a safe loader
+
+
+@contextmanager
+def paused_gc() -> Iterator[None]:
+    """Run a block without cyclic garbage collection.
+
+    Building a big task allocates hundreds of thousands of containers and nothing cyclic;
+    the collector would walk all of them again and again (a 2,000-component task loaded
+    four times slower with it on). Collection resumes, and catches up, afterwards.
+    """
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def format_yaml_path(path: Sequence[str | int]) -> str:
@@ -292,7 +312,8 @@ class SourceLineMap(LineMap):
         if not self._composed:
             loader = TaskYamlLoader(self._text)
             try:
-                self._root = loader.get_single_node()
+                with paused_gc():
+                    self._root = loader.get_single_node()
             except yaml.YAMLError:
                 self._root = None
             finally:
@@ -398,7 +419,8 @@ def parse_task_text(text: str, file: str | None = None) -> tuple[TaskFile, LineM
         )
     lines = SourceLineMap(text)
     try:
-        task = TaskFile.model_validate(document)
+        with paused_gc():
+            task = TaskFile.model_validate(document)
     except ValidationError as error:
         raise _first_error(error, lines, file) from None
     if task.id is None and file is not None:
