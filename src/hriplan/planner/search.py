@@ -1,4 +1,4 @@
-"""Search: enforced hill climbing with helpful actions, then greedy best-first search.
+"""Search: enforced hill climbing with helpful actions, then lazy greedy best-first search.
 
 EHC (Hoffmann & Nebel's FF, as in Metric-FF) commits to the first state found
 by breadth-first search over helpful actions whose relaxed-plan value is lower
@@ -10,14 +10,19 @@ the HRI domain, where most states have one or two applicable actions:
 * a *lookahead* (YAHSP style) applies the relaxed plan's actions in order while
   they are applicable and jumps there if that state is better.
 
+One breadth-first improvement step may expand at most ``_PLATEAU_BUDGET``
+states: a wider plateau (depots, counters with many counters) is left to
+best-first search, which does not have to climb out of it state by state.
+
 If EHC gets stuck, the initial state is checked for a relaxed dead end
 (UNSOLVABLE), EHC is retried without the lookahead and with all applicable
 actions when the helpful ones lead nowhere, and finally a complete greedy
-best-first search from the initial state decides (duplicate detection; an open
-list of all successors alternating with a boosted one of helpful-action
-successors). Every ordering is by integers (action indices, insertion
-counters), so the same task always gives the same plan, whatever
-``PYTHONHASHSEED``.
+best-first search from the initial state decides: deferred evaluation (a
+successor is evaluated only when popped, as in Fast Downward's lazy search),
+duplicate detection, an open list of all successors alternating with a boosted
+one of helpful-action successors. Every ordering is by integers (action
+indices, insertion counters), so the same task always gives the same plan,
+whatever ``PYTHONHASHSEED``.
 """
 
 from __future__ import annotations
@@ -34,6 +39,8 @@ from hriplan.planner.task import GroundTask, State
 
 _TIME_CHECK_EVERY = 64
 _BOOST = 1000
+_PLATEAU_BUDGET = 1000
+"""States one breadth-first improvement step of hill climbing may expand."""
 
 
 class SearchOutcome(enum.Enum):
@@ -51,7 +58,7 @@ class SearchResult:
     evaluated: int = 0
     generated: int = 0
     phase: str = ""
-    """Which algorithm found the plan (``ehc`` or ``gbfs``) or proved unsolvability."""
+    """Which algorithm found the plan (``ehc``, ``gbfs``: the lazy GBFS) or proved it unsolvable."""
     counts: dict[str, int] = field(default_factory=dict)
 
 
@@ -81,6 +88,7 @@ class _Searcher:
         self.generated = 0
         self.ticks = 0
         self.cache: dict[State, Evaluation] = {}
+        self.plateau_budget = _PLATEAU_BUDGET
 
     def heuristic(self) -> RelaxedPlanHeuristic:
         """Built on first use: a task solved by forced moves alone never needs it."""
@@ -222,10 +230,15 @@ class _Searcher:
         target = evaluation.value
         parents: dict[State, tuple[State | None, int]] = {state: (None, -1)}
         queue: deque[tuple[State, Evaluation]] = deque([(state, evaluation)])
+        budget = self.plateau_budget
         while queue:
             current, current_eval = queue.popleft()
             self.tick()
             self.expanded += 1
+            budget -= 1
+            if budget < 0:
+                # a plateau this wide is better left to best-first search
+                return None
             helpful = (current_eval.helpful if helpful_only else ()) or tuple(
                 task.applicable(current)
             )
@@ -248,60 +261,75 @@ class _Searcher:
                 queue.append((successor, succ_eval))
         return None
 
-    # ----------------------------------------------------------------- GBFS
-    def gbfs(self) -> list[int] | None:
-        """Complete GBFS: a plan, or None once every reachable state was expanded.
+    # ----------------------------------------------------------- lazy GBFS
+    def lazy_gbfs(self) -> list[int] | None:
+        """Complete GBFS with deferred evaluation and preferred operators.
 
-        Two open lists (all successors; successors through helpful actions) are
-        popped in turn, the helpful one boosted after each new best value (as in
-        Fast Downward's preferred-operator queues); duplicates are detected on
-        generation, so each state is evaluated and expanded at most once.
+        Fast Downward's lazy greedy search: a successor is queued with its
+        parent's value and only evaluated when popped, so a state with many
+        applicable actions costs one evaluation instead of one per successor.
+        Two open lists (all successors; successors through helpful actions)
+        are popped in turn, the helpful one boosted after each new best value;
+        helpful successors are queued first. None once every reachable state
+        that is not a relaxed dead end was expanded (the relaxation never
+        declares a state with a plan a dead end).
         """
         task = self.task
         init = task.init
         if task.is_goal(init):
             return []
-        init_eval = self.evaluate(init)
-        if init_eval.dead_end:
-            return None
         counter = itertools.count()
         parents: dict[State, tuple[State | None, int]] = {init: (None, -1)}
-        expanded: set[State] = set()
-        regular: list[tuple[float, int, State]] = [(init_eval.value, next(counter), init)]
-        preferred: list[tuple[float, int, State]] = []
-        best = init_eval.value
+        # entries: (parent value, insertion, parent state, action index; -1 for init)
+        regular: list[tuple[float, int, State, int]] = [(0.0, next(counter), init, -1)]
+        preferred: list[tuple[float, int, State, int]] = []
+        closed: set[State] = set()
+        best = INFINITY
         boost = 0
         turn = 0
+        actions = task.actions
         while regular or preferred:
             use_preferred = preferred and (boost > 0 or turn % 2 == 1 or not regular)
             turn += 1
             if use_preferred:
                 boost = max(0, boost - 1)
-                _, _, state = heapq.heappop(preferred)
+                _, _, parent, action_index = heapq.heappop(preferred)
             else:
-                _, _, state = heapq.heappop(regular)
-            if state in expanded:
-                continue
-            expanded.add(state)
+                _, _, parent, action_index = heapq.heappop(regular)
             self.tick()
-            helpful = set(self.evaluate(state).helpful)
-            for action_index, successor in self.successors(state):
-                if successor in parents:
-                    continue
-                parents[successor] = (state, action_index)
-                if task.is_goal(successor):
-                    return _path(parents, successor)
-                succ_eval = self.evaluate(successor)
-                value = succ_eval.value
-                if value == INFINITY:
-                    continue
-                entry = (value, next(counter), successor)
-                heapq.heappush(regular, entry)
-                if action_index in helpful:
+            if action_index < 0:
+                state = parent
+            else:
+                state = actions[action_index].apply(parent)
+                self.generated += 1
+                if state in parents:
+                    if state in closed or parents[state][0] is None:
+                        continue
+                else:
+                    parents[state] = (parent, action_index)
+            if state in closed:
+                continue
+            closed.add(state)
+            if task.is_goal(state):
+                return _path(parents, state)
+            evaluation = self.evaluate(state)
+            value = evaluation.value
+            if value == INFINITY:
+                continue
+            if value < best:
+                best = value
+                boost += _BOOST
+            self.expanded += 1
+            helpful = evaluation.helpful
+            helpful_set = set(helpful)
+            for index in helpful:
+                if actions[index].applicable(state):
+                    entry = (value, next(counter), state, index)
                     heapq.heappush(preferred, entry)
-                if value < best:
-                    best = value
-                    boost += _BOOST
+                    heapq.heappush(regular, entry)
+            for index in task.applicable(state):
+                if index not in helpful_set:
+                    heapq.heappush(regular, (value, next(counter), state, index))
         return None
 
 
@@ -359,7 +387,7 @@ def search(
             plan = searcher.ehc(lookahead=False, helpful_only=False)
             if plan is not None:
                 return result(SearchOutcome.SOLVED, plan, "ehc")
-        plan = searcher.gbfs()
+        plan = searcher.lazy_gbfs()
         if plan is not None:
             return result(SearchOutcome.SOLVED, plan, "gbfs")
         return result(SearchOutcome.UNSOLVABLE, None, "gbfs")

@@ -1,0 +1,60 @@
+"""Extra public numeric instances (``tests/ipc_extra``): solved, with a plan our validator accepts.
+
+These are instances of the visible IPC set's domains that the planner was not tuned on. The
+ones taking more than ~5 s on a shared 2-core machine are marked slow (run with ``-m slow``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+from conftest import TESTS_DIR, load_pair
+
+from hriplan.planner.api import PlanStatus
+from hriplan.planner.builtin import BuiltinPlanner
+from hriplan.planner.validate import validate_plan
+
+EXTRA_DIR = TESTS_DIR / "ipc_extra"
+
+# > 5 s here
+_SLOW = {"depots/pfile4", "depots/pfile5"}
+# not solved within the timeout yet (ENHSP times out at 60 s too); a known gap, not a skip
+_OPEN = {"depots/pfile5"}
+
+
+def _instances() -> list[tuple[str, Path, Path]]:
+    found = []
+    for domain_dir in sorted(p for p in EXTRA_DIR.iterdir() if p.is_dir()):
+        for problem in sorted(domain_dir.glob("*.pddl")):
+            if problem.name != "domain.pddl":
+                found.append(
+                    (f"{domain_dir.name}/{problem.stem}", domain_dir / "domain.pddl", problem)
+                )
+    return found
+
+
+def _marks(name: str) -> list[pytest.MarkDecorator]:
+    marks = [pytest.mark.slow] if name in _SLOW else []
+    if name in _OPEN:
+        marks.append(pytest.mark.xfail(reason="search times out; see tests/ipc_extra/README.md"))
+    return marks
+
+
+INSTANCES = [pytest.param(*item, marks=_marks(item[0]), id=item[0]) for item in _instances()]
+
+
+@pytest.mark.parametrize("name,domain_path,problem_path", INSTANCES)
+def test_extra_instance_is_solved_with_a_valid_plan(
+    name: str, domain_path: Path, problem_path: Path
+) -> None:
+    domain, problem = load_pair(domain_path, problem_path)
+    result = BuiltinPlanner().solve(domain, problem, timeout=120)
+    assert result.status is PlanStatus.SOLVED, f"{name}: {result.message}"
+    assert result.plan is not None
+    report = validate_plan(domain, problem, result.plan)
+    assert report.valid, f"{name}: {report}"
+
+
+def test_extra_set_covers_several_domains() -> None:
+    assert len({name.split("/")[0] for name, _, _ in _instances()}) >= 5
