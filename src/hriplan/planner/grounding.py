@@ -1180,11 +1180,15 @@ def _finish(
     relevant_facts: set[int] = set()
     relevant_vars: set[int] = set()
 
+    noted: set[int] = set()  # the instantiator shares one (expr, op) per ground comparison
+
     def note(conj: _Conj) -> None:
         relevant_facts.update(conj.positive)
         relevant_facts.update(conj.negative)
-        for expr, _ in conj.numeric:
-            relevant_vars.update(expr.variables())
+        for entry in conj.numeric:
+            if id(entry) not in noted:
+                noted.add(id(entry))
+                relevant_vars.update(entry[0].variables())
 
     for conj in goal:
         note(conj)

@@ -193,9 +193,14 @@ class NumericCondition:
         compare=False,
         repr=False,  # set in __post_init__
     )
+    _hash: int = field(default=0, compare=False, repr=False)  # set in __post_init__
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "test", _condition_test(self.expr, self.op))
+        object.__setattr__(self, "_hash", hash((self.expr, self.op)))
+
+    def __hash__(self) -> int:  # computed once: conditions are hashed over and over
+        return self._hash
 
     def holds(self, values: Sequence[float]) -> bool:
         return self.test(values)
@@ -258,7 +263,9 @@ class GroundConjunction:
     ) -> GroundConjunction:
         pos = tuple(sorted(set(positive)))
         neg = tuple(sorted(set(negative)))
-        num = tuple(dict.fromkeys(numeric))
+        num = tuple(numeric)
+        if len(num) > 1:
+            num = tuple(dict.fromkeys(num))
         return GroundConjunction(pos, neg, num, mask_of(pos), mask_of(neg))
 
     def holds(self, state: State) -> bool:
@@ -391,12 +398,18 @@ class SuccessorGenerator:
         usage: dict[int, int] = {}
         var_usage: dict[int, int] = {}
         keys_of: list[dict[int, float]] = []
+        # grounding shares one NumericCondition per distinct comparison among actions
+        equality_keys: dict[int, tuple[int, float] | None] = {}
         for action in actions:
             for fact in action.precondition.positive:
                 usage[fact] = usage.get(fact, 0) + 1
             keys: dict[int, float] = {}
             for condition in action.precondition.numeric:
-                key = condition.equality_key()
+                ident = id(condition)
+                if ident in equality_keys:
+                    key = equality_keys[ident]
+                else:
+                    key = equality_keys[ident] = condition.equality_key()
                 if key is not None and key[0] not in keys:
                     keys[key[0]] = key[1]
             for var in keys:
