@@ -78,9 +78,9 @@ def child(task_file: Path, problem_file: Path, timeout: float) -> None:
     from hriplan.planner.backends import get_planner
     from hriplan.planner.validate import validate_plan
 
-    started = time.perf_counter()
+    started, cpu_started = time.perf_counter(), time.process_time()
     compiled = compile_task(task_file)
-    compiled_at = time.perf_counter()
+    compiled_at, compile_cpu = time.perf_counter(), time.process_time() - cpu_started
     problem_file.write_text(write_problem(compiled.problem), encoding="utf-8")
     from hriplan.model.domain import domain_path
 
@@ -94,6 +94,7 @@ def child(task_file: Path, problem_file: Path, timeout: float) -> None:
     valid = validate_plan(domain, problem, result.plan).valid if result.plan else None
     print(json.dumps({
         "compile": compiled_at - started,
+        "compile_cpu": compile_cpu,
         "parse": parsed_at - parse_started,
         "ground": result.stats.times.get("ground"),
         "search": result.stats.times.get("search"),
@@ -178,7 +179,8 @@ def main() -> int:
             rows.append(measured)
             print(json.dumps(measured), file=sys.stderr, flush=True)
 
-    header = ["components", "status / plan length", "valid", "compile", "parse", "ground",
+    header = ["components", "status / plan length", "valid", "compile", "compile CPU", "parse",
+              "ground",
               "search", "parse+ground+search", "peak RSS (in-process)",
               "`hriplan plan` wall", "`hriplan plan` peak RSS"]
     def megabytes(value: float | None) -> str:
@@ -186,7 +188,8 @@ def main() -> int:
 
     table = [[
         str(r["components"]), f"{r.get('status')} / {r.get('plan_length', '–')}",
-        str(r.get("valid", "–")), seconds(r.get("compile")), seconds(r.get("parse")),
+        str(r.get("valid", "–")), seconds(r.get("compile")), seconds(r.get("compile_cpu")),
+        seconds(r.get("parse")),
         seconds(r.get("ground")), seconds(r.get("search")),
         seconds(r.get("parse_ground_search")), megabytes(r.get("peak_rss_mb")),
         seconds(r.get("cli_wall")), megabytes(r.get("cli_peak_rss_mb")),
@@ -197,15 +200,18 @@ def main() -> int:
         f"Questionnaires generated from {TEMPLATE_TASK.name}: intro + N copies of the "
         f"'{TEMPLATE_ITEM}' item + farewell.",
         "In-process columns come from one fresh process per size (compile = YAML task -> PDDL",
-        "problem; parse = general domain + written problem). `hriplan plan` columns are the",
-        "whole command on the written PDDL files (interpreter start-up and imports included).",
+        "problem, wall clock; compile CPU = the same in CPU time, less sensitive to the load of",
+        "the shared machine; parse = general domain + written problem). `hriplan plan` columns",
+        "are the whole command on the written PDDL files (interpreter start-up and imports",
+        "included).",
         "",
     ]
     lines += markdown_table(header, table)
     args.output.parent.mkdir(parents=True, exist_ok=True)
     args.output.with_suffix(".md").write_text("\n".join(lines) + "\n", encoding="utf-8")
     keys = ["components", "status", "plan_length", "valid", "objects", "ground_actions",
-            "compile", "parse", "ground", "search", "parse_ground_search", "peak_rss_mb",
+            "compile", "compile_cpu", "parse", "ground", "search", "parse_ground_search",
+            "peak_rss_mb",
             "cli_wall", "cli_exit", "cli_peak_rss_mb"]
     write_csv(args.output.with_suffix(".csv"), keys, [[r.get(k) for k in keys] for r in rows])
     print(f"wrote {args.output.with_suffix('.md')} and .csv", file=sys.stderr)
