@@ -279,6 +279,10 @@ class Rule:
     missing: int = 0
     """Nullary fluent body atoms: the rule joins only once they are all reached."""
     static_flags: tuple[bool, ...] = ()
+    residual: tuple[CompiledLiteral, ...] = ()
+    """The literals a reached instance may still fail or that ground into the action's
+    precondition: fluent atoms and non-static comparisons (the join and the static
+    filters have decided the rest)."""
     plans: dict[int, tuple[list[_JoinStep], tuple[TypedName, ...]]] = field(default_factory=dict)
 
 
@@ -477,6 +481,12 @@ class _Reachability:
                     has_fluent,
                     missing=len(nullary),
                     static_flags=tuple(static_flags),
+                    residual=tuple(
+                        lit
+                        for lit in literals
+                        if lit[0] in (_FLUENT_POS, _FLUENT_NEG)
+                        or (lit[0] == _NUMERIC and not ctx.is_static_filter(lit))
+                    ),
                 )
                 for predicate in nullary:
                     self.arming.setdefault(predicate, []).append(rule)
@@ -1068,7 +1078,8 @@ class _Instantiator:
 
     def action(self, rule: Rule, args: tuple[str, ...]) -> _Action | None:
         mapping = dict(zip(rule.variable_names, args, strict=True))
-        pre = self.conjunct(rule.literals, mapping)
+        # a reached instance satisfies the static part of its rule (see Rule.residual)
+        pre = self.conjunct(rule.residual, mapping)
         if pre is None:
             return None
         action = self.ctx.domain.actions[rule.action_index]
