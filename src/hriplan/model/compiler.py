@@ -575,8 +575,15 @@ def compile_task(
 
     With ``check`` (the default) a task with errors raises the first one as TaskFileError.
     """
+    from hriplan.model.loading import paused_gc
+
+    with paused_gc():  # many small objects, none cyclic (see paused_gc)
+        return _compile_task(task, lang, check)
+
+
+def _compile_task(task: str | Path | TaskFile, lang: str, check: bool) -> CompiledTask:
     from hriplan.model.checks import check_task, raise_first_error
-    from hriplan.model.loading import load_task_with_lines, paused_gc
+    from hriplan.model.loading import load_task_with_lines
 
     lines = None
     if not isinstance(task, TaskFile):
@@ -591,9 +598,8 @@ def compile_task(
             yaml_path="languages",
             hint=f"use one of: {', '.join(task.languages)}",
         )
-    with paused_gc():  # many small objects, none cyclic (see paused_gc)
-        interaction = resolve_interaction(task, domain)
-        problem = build_problem(interaction, domain)
+    interaction = resolve_interaction(task, domain)
+    problem = build_problem(interaction, domain)
     return CompiledTask(
         task=task, interaction=interaction, domain=domain, problem=problem, lang=lang
     )

@@ -397,6 +397,11 @@ def _clean_loc(loc: Sequence[Any]) -> list[str | int]:
 
 def parse_task_text(text: str, file: str | None = None) -> tuple[TaskFile, LineMap]:
     """Parse YAML text into a validated TaskFile plus its line map."""
+    with paused_gc():  # the collector catches up once, when the YAML data is already freed
+        return _parse_task_text(text, file)
+
+
+def _parse_task_text(text: str, file: str | None) -> tuple[TaskFile, LineMap]:
     try:
         document = load_yaml_data(text)
     except yaml.YAMLError as error:
@@ -419,8 +424,7 @@ def parse_task_text(text: str, file: str | None = None) -> tuple[TaskFile, LineM
         )
     lines = SourceLineMap(text)
     try:
-        with paused_gc():
-            task = TaskFile.model_validate(document)
+        task = TaskFile.model_validate(document)
     except ValidationError as error:
         raise _first_error(error, lines, file) from None
     if task.id is None and file is not None:
