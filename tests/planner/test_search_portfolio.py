@@ -1,0 +1,62 @@
+"""The search portfolio's parts on their own: lazy GBFS, the plateau budget, action elimination."""
+
+from __future__ import annotations
+
+import time
+
+from conftest import TESTS_DIR, load_pair
+
+from hriplan.planner.grounding import ground
+from hriplan.planner.search import SearchOutcome, _Searcher, eliminate_actions, search
+from hriplan.planner.task import GroundTask
+from hriplan.planner.validate import validate_plan
+
+EXTRA = TESTS_DIR / "ipc_extra"
+
+
+def _task(domain: str, problem: str) -> tuple[object, object, GroundTask]:
+    dom, prob = load_pair(EXTRA / domain / "domain.pddl", EXTRA / domain / problem)
+    return dom, prob, ground(dom, prob)
+
+
+def _valid(dom: object, prob: object, task: GroundTask, plan: list[int]) -> bool:
+    steps = tuple(task.actions[i].step for i in plan)
+    return validate_plan(dom, prob, steps).valid  # type: ignore[arg-type]
+
+
+def test_lazy_gbfs_alone_finds_a_valid_plan() -> None:
+    dom, prob, task = _task("depots", "pfile2.pddl")
+    plan = _Searcher(task, time.monotonic() + 60, None).lazy_gbfs()
+    assert plan is not None
+    assert _valid(dom, prob, task, plan)
+
+
+def test_lazy_gbfs_is_deterministic() -> None:
+    _, _, task = _task("counters", "instance_12_3.pddl")
+    first = _Searcher(task, None, None).lazy_gbfs()
+    second = _Searcher(task, None, None).lazy_gbfs()
+    assert first is not None and first == second
+
+
+def test_action_elimination_drops_a_detour_and_keeps_the_plan_valid() -> None:
+    dom, prob, task = _task("counters", "instance_12_mod.pddl")
+    result = search(task)
+    assert result.outcome is SearchOutcome.SOLVED and result.plan is not None
+    # an increment of c15 (in no goal) followed by its decrement is a pure detour
+    names = [str(task.actions[i].step) for i in range(len(task.actions))]
+    up = next(i for i, n in enumerate(names) if "increment" in n and "c15" in n)
+    down = next(i for i, n in enumerate(names) if "decrement" in n and "c15" in n)
+    padded = [up, down, *result.plan]
+    assert _valid(dom, prob, task, padded)
+    shorter = eliminate_actions(task, padded)
+    assert len(shorter) <= len(result.plan)
+    assert _valid(dom, prob, task, shorter)
+
+
+def test_a_tiny_plateau_budget_still_solves_through_best_first_search() -> None:
+    dom, prob, task = _task("depots", "pfile2.pddl")
+    searcher = _Searcher(task, time.monotonic() + 60, None)
+    searcher.plateau_budget = 0
+    assert searcher.ehc() is None
+    plan = searcher.lazy_gbfs()
+    assert plan is not None and _valid(dom, prob, task, plan)
