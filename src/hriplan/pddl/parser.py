@@ -411,8 +411,8 @@ class _Builder:
         self.in_metric = False
         # :action-costs without :numeric-fluents: costs are meant to be integers.
         self.integer_costs = False
-        # (object, slot types) -> whether the object may fill the slot (fast path cache)
-        self.fits: dict[tuple[str, tuple[str, ...]], bool] = {}
+        # id(parameter tuple) -> per slot, object -> whether it may fill it (fast path)
+        self.fit_tables: dict[int, list[dict[str, bool]]] = {}
 
     # -- errors -------------------------------------------------------------
 
@@ -1402,17 +1402,19 @@ class _ProblemBuilder(_Builder):
         if objects is None or len(items) != len(parameters) + 1:
             return None
         compatible = self.hierarchy.compatible
-        fits = self.fits
+        # per parameter list (alive in the domain while parsing), one table per slot
+        tables = self.fit_tables.get(id(parameters))
+        if tables is None:
+            tables = self.fit_tables[id(parameters)] = [{} for _ in parameters]
         args: list[str] = []
-        for arg, parameter in zip(items[1:], parameters, strict=False):  # lengths checked
+        for arg, parameter, fits in zip(items[1:], parameters, tables, strict=False):
             if type(arg) is not _Sym:
                 return None
             text = arg.text
-            key = (text, parameter.types)
-            fit = fits.get(key)
+            fit = fits.get(text)
             if fit is None:
                 types = objects.get(text)
-                fit = fits[key] = types is not None and compatible(types, parameter.types)
+                fit = fits[text] = types is not None and compatible(types, parameter.types)
             if not fit:
                 return None
             args.append(text)
