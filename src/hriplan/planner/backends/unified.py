@@ -8,6 +8,12 @@ types, a predicate's ``(either …)`` parameter is widened to ``object``. Report
 ``UnsupportedFeatureError``: an object of an ``(either …)`` type, a type with several
 parents. ``scale-up``/``scale-down`` become assignments ``f := f * v`` / ``f := f / v``;
 ``(total-time)`` in a metric is dropped.
+
+ENHSP runs with ``-h hadd -s gbfs -gro naive`` unless told otherwise (``ENHSP_DEFAULT_OPTIONS``):
+up-enhsp's own choice, ``-h hadd -s gbfs`` with ENHSP's standard grounder, does not finish on
+the HRI tasks (Barthel: no plan in 60 s) nor on IPC petrobras/p01 (120 s), while the naive
+grounder solves all five HRI tasks and all 11 visible IPC numeric instances, each within
+seconds to a minute (bench/results/enhsp_settings.md, bench/README.md).
 """
 
 from __future__ import annotations
@@ -56,6 +62,8 @@ from hriplan.pddl.typing_index import TypeHierarchy
 from hriplan.planner.api import Plan, PlanResult, PlanStats, PlanStatus, PlanStep
 
 __all__ = [
+    "DEFAULT_ENGINE_PARAMS",
+    "ENHSP_DEFAULT_OPTIONS",
     "UnifiedPlanningPlanner",
     "UnifiedPlanningUnavailable",
     "to_unified_planning",
@@ -66,6 +74,16 @@ __all__ = [
 _ENGINE_PROGRAMS = {"enhsp": "java"}
 # Engines that UP does not list by itself: the module whose ``register(env)`` adds them.
 _ENGINE_REGISTRARS = {"kairos": "up_kairos"}
+
+# ENHSP's options when the caller gives none. up-enhsp itself passes ``-h hadd -s gbfs``,
+# whose default ("internal") grounding does not finish within minutes on the general HRI domain
+# (many parameters per action, mostly static preconditions) nor on IPC petrobras/p01;
+# ``-gro naive`` grounds them in seconds and solves every visible IPC numeric instance too
+# (bench/results/enhsp_settings.md).
+ENHSP_DEFAULT_OPTIONS = "-h hadd -s gbfs -gro naive"
+DEFAULT_ENGINE_PARAMS: Mapping[str, Mapping[str, Any]] = {
+    "enhsp": {"params": ENHSP_DEFAULT_OPTIONS},
+}
 
 
 class UnifiedPlanningUnavailable(Exception):
@@ -443,10 +461,14 @@ def _plan_steps(up_plan: Any, action_names: Mapping[str, str]) -> Plan:
 class UnifiedPlanningPlanner:
     """A unified-planning one-shot engine (``"enhsp"``, ``"kairos"``…) as a ``Planner``.
 
-    ``params`` are passed to the engine (``OneshotPlanner(name=…, params=…)``). The problem's
-    metric is dropped unless ``use_metric``: like the built-in planner, a satisficing run. (With
-    a metric, ENHSP's default heuristic counts metric cost, not steps, and goes nearly blind
-    when most actions cost nothing; Kairos keeps improving until the timeout.)
+    ``params`` are passed to the engine (``OneshotPlanner(name=…, params=…)``); when omitted,
+    ``DEFAULT_ENGINE_PARAMS`` applies: for ENHSP ``{"params": "-h hadd -s gbfs -gro naive"}``
+    (greedy best-first search on h_add, as up-enhsp does, but with ENHSP's naive grounder,
+    which, unlike its standard one, finishes on the HRI domain; measured in
+    bench/results/enhsp_settings.md). Pass ``params={}`` for the engine's own defaults.
+    The problem's metric is dropped unless ``use_metric``: like the built-in planner, a
+    satisficing run. (With a metric, ENHSP's default heuristic counts metric cost, not steps,
+    and goes nearly blind when most actions cost nothing; Kairos keeps improving until the timeout.)
     """
 
     def __init__(
@@ -454,7 +476,8 @@ class UnifiedPlanningPlanner:
     ) -> None:
         self.engine_name = engine_name
         self.name = engine_name
-        self.params = dict(params or {})
+        chosen = DEFAULT_ENGINE_PARAMS.get(engine_name, {}) if params is None else params
+        self.params = dict(chosen)
         self.use_metric = use_metric
 
     def _unavailable(self) -> str | None:
