@@ -421,11 +421,19 @@ class SuccessorGenerator:
         for index, action in enumerate(actions):
             keys = keys_of[index]
             if keys:
-                chosen = tuple(sorted(sorted(keys, key=lambda v: (-var_usage[v], v))[:2]))
+                if len(keys) <= 2:
+                    chosen = tuple(sorted(keys))
+                else:  # the two variables most actions are filed under
+                    chosen = tuple(sorted(sorted(keys, key=lambda v: (-var_usage[v], v))[:2]))
                 values = tuple(keys[v] for v in chosen)
                 by_values.setdefault(chosen, {}).setdefault(values, []).append(index)
             elif action.precondition.positive:
-                fact = min(action.precondition.positive, key=lambda f: (usage[f], f))
+                positive = action.precondition.positive
+                fact = (
+                    positive[0]
+                    if len(positive) == 1
+                    else min(positive, key=lambda f: (usage[f], f))
+                )
                 by_fact.setdefault(fact, []).append(index)
             else:
                 untriggered.append(index)
