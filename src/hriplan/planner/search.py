@@ -41,6 +41,8 @@ _TIME_CHECK_EVERY = 64
 _BOOST = 1000
 _PLATEAU_BUDGET = 1000
 """States one breadth-first improvement step of hill climbing may expand."""
+_CLIMB_BUDGET = 5000
+"""Successors all improvement steps of hill climbing (both runs) may evaluate together."""
 
 
 class SearchOutcome(enum.Enum):
@@ -89,6 +91,7 @@ class _Searcher:
         self.ticks = 0
         self.cache: dict[State, Evaluation] = {}
         self.plateau_budget = _PLATEAU_BUDGET
+        self.climb_budget = _CLIMB_BUDGET
 
     def heuristic(self) -> RelaxedPlanHeuristic:
         """Built on first use: a task solved by forced moves alone never needs it."""
@@ -236,8 +239,8 @@ class _Searcher:
             self.tick()
             self.expanded += 1
             budget -= 1
-            if budget < 0:
-                # a plateau this wide is better left to best-first search
+            if budget < 0 or self.climb_budget < 0:
+                # a plateau this wide (or this many) is better left to best-first search
                 return None
             helpful = (current_eval.helpful if helpful_only else ()) or tuple(
                 task.applicable(current)
@@ -254,6 +257,7 @@ class _Searcher:
                 if task.is_goal(successor):
                     return _path(parents, successor), successor, None
                 succ_eval = self.evaluate(successor)
+                self.climb_budget -= 1
                 if succ_eval.dead_end:
                     continue
                 if succ_eval.value < target:
