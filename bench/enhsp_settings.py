@@ -27,6 +27,7 @@ SETTINGS = {
     "naive": "-h hadd -s gbfs -gro naive",
     "sat-hmrp": "-planner sat-hmrp",
     "hmrp-naive": "-h hmrp -ha true -s gbfs -gro naive",
+    "hmrp-naive-noha": "-h hmrp -s gbfs -gro naive",
     "auto": "",  # hriplan's default: get_planner("enhsp")
 }
 

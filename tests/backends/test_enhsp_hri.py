@@ -32,6 +32,7 @@ def test_enhsp_defaults_to_naive_grounding_and_explicit_params_win() -> None:
     assert isinstance(planner, UnifiedPlanningPlanner)
     assert planner.params == {"params": ENHSP_DEFAULT_OPTIONS}
     assert "-gro naive" in ENHSP_DEFAULT_OPTIONS
+    assert "-ha" not in ENHSP_DEFAULT_OPTIONS.split()  # pruning would make "no plan" unsound
     chosen = get_planner("enhsp", params={"params": "-h hmrp -s gbfs"})
     assert isinstance(chosen, UnifiedPlanningPlanner)
     assert chosen.params == {"params": "-h hmrp -s gbfs"}

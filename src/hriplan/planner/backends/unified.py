@@ -9,11 +9,15 @@ types, a predicate's ``(either …)`` parameter is widened to ``object``. Report
 parents. ``scale-up``/``scale-down`` become assignments ``f := f * v`` / ``f := f / v``;
 ``(total-time)`` in a metric is dropped.
 
-ENHSP runs with ``-h hadd -s gbfs -gro naive`` unless told otherwise (``ENHSP_DEFAULT_OPTIONS``):
+ENHSP runs with ``-h hmrp -s gbfs -gro naive`` unless told otherwise (``ENHSP_DEFAULT_OPTIONS``):
 up-enhsp's own choice, ``-h hadd -s gbfs`` with ENHSP's standard grounder, does not finish on
-the HRI tasks (Barthel: no plan in 60 s) nor on IPC petrobras/p01 (120 s), while the naive
-grounder solves all five HRI tasks and all 11 visible IPC numeric instances, each within
-seconds to a minute (bench/results/enhsp_settings.md, bench/README.md).
+four of the five HRI tasks (no plan in 60 s) nor on IPC petrobras/p01 (120 s). The naive
+grounder fixes the HRI tasks; the MRP heuristic (instead of h_add) also solves petrobras. The
+setting solves all five HRI tasks and all 11 visible IPC numeric instances, each in 2–52 s on
+the shared machine (bench/results/enhsp_*.md, bench/README.md). No helpful-action pruning
+(``-ha true``, faster on several IPC instances, e.g. rover/p12 7 s instead of 52 s): the
+search stays complete, so a run that ends without a plan has exhausted the
+reachable states (up-enhsp reports that as proven unsolvable).
 """
 
 from __future__ import annotations
@@ -75,12 +79,8 @@ _ENGINE_PROGRAMS = {"enhsp": "java"}
 # Engines that UP does not list by itself: the module whose ``register(env)`` adds them.
 _ENGINE_REGISTRARS = {"kairos": "up_kairos"}
 
-# ENHSP's options when the caller gives none. up-enhsp itself passes ``-h hadd -s gbfs``,
-# whose default ("internal") grounding does not finish within minutes on the general HRI domain
-# (many parameters per action, mostly static preconditions) nor on IPC petrobras/p01;
-# ``-gro naive`` grounds them in seconds and solves every visible IPC numeric instance too
-# (bench/results/enhsp_settings.md).
-ENHSP_DEFAULT_OPTIONS = "-h hadd -s gbfs -gro naive"
+# ENHSP's options when the caller gives none (why: the module docstring).
+ENHSP_DEFAULT_OPTIONS = "-h hmrp -s gbfs -gro naive"
 DEFAULT_ENGINE_PARAMS: Mapping[str, Mapping[str, Any]] = {
     "enhsp": {"params": ENHSP_DEFAULT_OPTIONS},
 }
@@ -462,10 +462,10 @@ class UnifiedPlanningPlanner:
     """A unified-planning one-shot engine (``"enhsp"``, ``"kairos"``…) as a ``Planner``.
 
     ``params`` are passed to the engine (``OneshotPlanner(name=…, params=…)``); when omitted,
-    ``DEFAULT_ENGINE_PARAMS`` applies: for ENHSP ``{"params": "-h hadd -s gbfs -gro naive"}``
-    (greedy best-first search on h_add, as up-enhsp does, but with ENHSP's naive grounder,
-    which, unlike its standard one, finishes on the HRI domain; measured in
-    bench/results/enhsp_settings.md). Pass ``params={}`` for the engine's own defaults.
+    ``DEFAULT_ENGINE_PARAMS`` applies: for ENHSP ``{"params": "-h hmrp -s gbfs -gro naive"}``
+    (greedy best-first search on the MRP heuristic with ENHSP's naive grounder, which, unlike
+    its standard one, finishes on the HRI domain; see the module docstring). Pass
+    ``params={}`` for the engine's own defaults.
     The problem's metric is dropped unless ``use_metric``: like the built-in planner, a
     satisficing run. (With a metric, ENHSP's default heuristic counts metric cost, not steps,
     and goes nearly blind when most actions cost nothing; Kairos keeps improving until the timeout.)
