@@ -2,10 +2,15 @@
 
 from __future__ import annotations
 
+import random
 import time
+from pathlib import Path
 
+import pytest
 from conftest import TESTS_DIR, load_pair
 
+from hriplan.planner.api import PlanStatus
+from hriplan.planner.builtin import BuiltinPlanner
 from hriplan.planner.grounding import ground
 from hriplan.planner.search import SearchOutcome, _Searcher, eliminate_actions, search
 from hriplan.planner.task import GroundTask
@@ -60,3 +65,28 @@ def test_a_tiny_plateau_budget_still_solves_through_best_first_search() -> None:
     assert searcher.ehc() is None
     plan = searcher.lazy_gbfs()
     assert plan is not None and _valid(dom, prob, task, plan)
+
+
+def _chained_counters(n: int) -> str:
+    rng = random.Random(n)
+    objects = " ".join(f"c{i}" for i in range(n))
+    init = " ".join(f"(= (value c{i}) {rng.randint(0, 2 * n)})" for i in range(n))
+    goal = " ".join(f"(<= (+ (value c{i}) 1) (value c{i + 1}))" for i in range(n - 1))
+    return (
+        f"(define (problem chain_{n}) (:domain fn-counters) (:objects {objects} - counter)"
+        f" (:init (= (max_int) {2 * n}) {init}) (:goal (and {goal})))"
+    )
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [24, 32])
+def test_many_chained_counters_are_solved(n: int, tmp_path: Path) -> None:
+    """The relaxed plan misses that raising one counter breaks the next goal of the chain;
+    hill climbing stalls there and lazy GBFS has to finish (was a 60 s timeout)."""
+    problem_path = tmp_path / f"chain_{n}.pddl"
+    problem_path.write_text(_chained_counters(n))
+    dom, prob = load_pair(EXTRA / "counters" / "domain.pddl", problem_path)
+    result = BuiltinPlanner().solve(dom, prob, timeout=120)
+    assert result.status is PlanStatus.SOLVED, result.message
+    assert result.plan is not None
+    assert validate_plan(dom, prob, result.plan).valid
