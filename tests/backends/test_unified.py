@@ -58,9 +58,9 @@ def _check_solution(planner: Planner, entry: CatalogueEntry, timeout: float) -> 
 # an HRI-shaped one; the whole catalogue (the unsolvable problems included) runs with -m slow.
 ENHSP_DEFAULT = {"fuel-logistics/problem02", "interview/problem02"}
 ENHSP_SOLVABLE = [e for e in CATALOGUE if e.name in ENHSP_DEFAULT]
-# ENHSP does not finish interview/problem05 (30 components) within minutes: see bench/results.
-ENHSP_REST = [e for e in CATALOGUE
-              if e not in ENHSP_SOLVABLE and e.name != "interview/problem05"]
+# interview/problem05 (30 components) needs the naive grounder of ENHSP's default options
+# (~5 s); with ENHSP's standard grounder it did not finish within minutes.
+ENHSP_REST = [e for e in CATALOGUE if e not in ENHSP_SOLVABLE]
 KAIROS_SLOW = {"interview/problem05"}
 
 
