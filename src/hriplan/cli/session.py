@@ -298,8 +298,12 @@ def register(app: typer.Typer) -> None:
             ),
         ] = "repair",
         planner_timeout: Annotated[
-            float, typer.Option(help="Seconds each planner call may take.")
-        ] = 5.0,
+            float | None,
+            typer.Option(
+                help="Seconds each planner call may take (default: 5 for builtin alone, "
+                "120 when an external planner such as ENHSP, which starts a JVM, takes part)."
+            ),
+        ] = None,
     ) -> None:
         """Every task N times with the paper's error model: Table 4 as Markdown, CSV and plots."""
         from hriplan.experiments.table4 import TASKS, run_table4, write_outputs
@@ -307,6 +311,8 @@ def register(app: typer.Typer) -> None:
         if replan not in {"repair", "planner"}:
             raise HriplanError(f"unknown --replan {replan!r}", hint="use repair or planner")
         planners = planner or ["builtin"]
+        if planner_timeout is None:
+            planner_timeout = 5.0 if set(planners) == {"builtin"} else 120.0
         options: dict[str, dict[str, Any]] = {}
         if "cmd" in planners:
             options["cmd"] = {"template": planner_cmd}

@@ -345,13 +345,16 @@ _ELIMINATION_BUDGET = 100_000
 """Action applications plan shortening may spend (a count, not a time: deterministic)."""
 
 
-def eliminate_actions(task: GroundTask, plan: list[int]) -> list[int]:
+def eliminate_actions(
+    task: GroundTask, plan: list[int], deadline: float | None = None
+) -> list[int]:
     """``plan`` without redundant actions (Nakhost & Müller's action elimination).
 
     For each step, the plan is replayed without it, also dropping every later
     step that is no longer applicable; if the goal still holds, that shorter
     plan replaces it. The result is a valid plan whenever ``plan`` is one; the
-    work stops after ``_ELIMINATION_BUDGET`` action applications.
+    work stops after ``_ELIMINATION_BUDGET`` action applications, or at ``deadline``
+    (the plan shortened so far is returned, so a timeout is never overrun).
     """
     actions = task.actions
     budget = _ELIMINATION_BUDGET
@@ -360,6 +363,8 @@ def eliminate_actions(task: GroundTask, plan: list[int]) -> list[int]:
         states.append(actions[action_index].apply(states[-1]))
     position = 0
     while position < len(plan) and budget > 0:
+        if deadline is not None and time.monotonic() > deadline:
+            break
         state = states[position]
         kept: list[int] = []
         for action_index in plan[position + 1 :]:
@@ -435,7 +440,7 @@ def search(
         plan = searcher.lazy_gbfs()
         if plan is not None:
             # best-first search on a plateau wanders: drop the detours
-            return result(SearchOutcome.SOLVED, eliminate_actions(task, plan), "gbfs")
+            return result(SearchOutcome.SOLVED, eliminate_actions(task, plan, deadline), "gbfs")
         return result(SearchOutcome.UNSOLVABLE, None, "gbfs")
     except _Timeout:
         return result(SearchOutcome.TIMEOUT, None, "")
