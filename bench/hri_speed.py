@@ -1,0 +1,81 @@
+"""In-process planning time of the HRI tasks against issue 2's bars and the paper's Metric-FF.
+
+    .venv/bin/python bench/hri_speed.py [--repeats 15]
+
+For each shipped task: the median wall time of (a) ground + search on the problem the task
+compiler builds directly, and (b) parse of the problem's PDDL text + ground + search (the
+general domain's parse is cached across calls, as it is in a running system). Prints the
+ratio against Metric-FF's planning time in the paper (Table 4, another machine) and the
+bar of issue 2. Never asserts timings.
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from collections.abc import Callable
+from functools import partial
+
+from hriplan.model import compile_task
+from hriplan.pddl.model import Domain, Problem
+from hriplan.pddl.parser import parse_domain, parse_problem
+from hriplan.pddl.writer import write_domain, write_problem
+from hriplan.planner.builtin import BuiltinPlanner
+from hriplan.planner.validate import validate_plan
+
+# task -> (Metric-FF planning time in the paper's Table 4, issue 2's bar), seconds
+REFERENCE = {
+    "barthel": (0.08, 0.020),
+    "mmse": (0.18, 0.040),
+    "getupgo": (0.01, 0.010),
+    "rehab": (0.01, 0.010),
+    "gds15": (None, None),
+}
+
+
+def median_ms(run: Callable[[], object], repeats: int) -> float:
+    times = []
+    for _ in range(repeats):
+        start = time.perf_counter()
+        run()
+        times.append(time.perf_counter() - start)
+    return statistics.median(times) * 1000
+
+
+def plan_compiled(domain: Domain, problem: Problem) -> object:
+    return BuiltinPlanner().solve(domain, problem, timeout=30)
+
+
+def plan_text(domain_text: str, problem_text: str) -> object:
+    domain = parse_domain(domain_text)
+    return BuiltinPlanner().solve(domain, parse_problem(problem_text, domain), timeout=30)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--repeats", type=int, default=15)
+    repeats = parser.parse_args().repeats
+    print("| task | plan | ground+search | parse+ground+search | bar | Metric-FF (paper) | ratio |")
+    print("|---|---|---|---|---|---|---|")
+    for name, (metric_ff, bar) in REFERENCE.items():
+        compiled = compile_task(name)
+        domain_text = write_domain(compiled.domain)
+        problem_text = write_problem(compiled.problem)
+        result = BuiltinPlanner().solve(compiled.domain, compiled.problem, timeout=30)
+        assert result.plan is not None
+        valid = validate_plan(compiled.domain, compiled.problem, result.plan).valid
+
+        direct_ms = median_ms(partial(plan_compiled, compiled.domain, compiled.problem), repeats)
+        text_ms = median_ms(partial(plan_text, domain_text, problem_text), repeats)
+        reference = f"{metric_ff * 1000:.0f} ms" if metric_ff else "–"
+        ratio = f"{metric_ff * 1000 / text_ms:.1f}x" if metric_ff else "–"
+        bar_text = f"{bar * 1000:.0f} ms" if bar else "–"
+        print(
+            f"| {name} | {len(result.plan)}{'' if valid else ' INVALID'} | {direct_ms:.1f} ms"
+            f" | {text_ms:.1f} ms | {bar_text} | {reference} | {ratio} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
