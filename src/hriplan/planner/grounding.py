@@ -23,10 +23,11 @@ from __future__ import annotations
 
 import itertools
 import math
+import operator
 import threading
 import time
 from collections import OrderedDict
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
@@ -72,7 +73,6 @@ from hriplan.planner.task import (
     State,
     SuccessorGenerator,
     Var,
-    make_action,
     simplify,
 )
 
@@ -89,6 +89,30 @@ CompiledLiteral = tuple[int, str, tuple[str, ...], Comparison | None]
 
 def _ground_args(args: tuple[str, ...], mapping: Mapping_) -> tuple[str, ...]:
     return tuple([mapping.get(a, a) for a in args]) if args else ()
+
+
+_ArgsGetter = Callable[[tuple[str, ...]], tuple[str, ...]]
+_FastLiteral = tuple[int, str, _ArgsGetter, Comparison | None, _ArgsGetter]
+"""(kind, predicate, atom arguments getter, comparison, comparison variables getter)"""
+
+
+def _no_args(values: tuple[str, ...]) -> tuple[str, ...]:
+    return ()
+
+
+def _args_getter(terms: Sequence[str], names: Sequence[str]) -> _ArgsGetter:
+    """A function from an instance's argument tuple (ordered as ``names``) to ``terms``
+    ground (variables replaced, constants kept), at C speed in the usual cases."""
+    if not terms:
+        return _no_args
+    if all(is_variable(t) for t in terms):
+        positions = [names.index(t) for t in terms]
+        if len(positions) == 1:
+            (only,) = positions
+            return lambda values: (values[only],)
+        return operator.itemgetter(*positions)  # type: ignore[return-value]
+    parts = [(names.index(t), "") if is_variable(t) else (-1, t) for t in terms]
+    return lambda values: tuple([values[i] if i >= 0 else t for i, t in parts])
 
 
 # ------------------------------------------------------------------ lifted setup
@@ -284,6 +308,8 @@ class Rule:
     precondition: fluent atoms and non-static comparisons (the join and the static
     filters have decided the rest)."""
     plans: dict[int, tuple[list[_JoinStep], tuple[TypedName, ...]]] = field(default_factory=dict)
+    fast_residual: tuple[_FastLiteral, ...] | None = None
+    """``residual`` with argument getters over an instance's argument tuple (made on first use)."""
 
 
 @dataclass(frozen=True, slots=True)
@@ -309,6 +335,16 @@ class _EffectTemplate:
     """Per condition disjunct, a join over its static atoms binding the ``forall`` variables
     (None: enumerate the variables' objects)."""
     type_checks: tuple[tuple[str, frozenset[str]], ...] = ()
+    fast: _FastEffect | None = None
+    """Without ``forall`` variables: the condition and parts compiled over the action's
+    argument tuple (made on first use)."""
+
+
+@dataclass(frozen=True, slots=True)
+class _FastEffect:
+    condition: tuple[tuple[_FastLiteral, ...], ...] | None
+    parts: tuple[tuple[str, str, _ArgsGetter, str, Expression | None], ...]
+    """(kind, name, arguments getter, assignment operator, value) per part."""
 
 
 def _plan_join(
@@ -764,9 +800,12 @@ def _forall_bindings(
 
 @dataclass(slots=True)
 class _Conj:
-    positive: list[int]
-    negative: list[int]
-    numeric: list[tuple[NumExpr, str]]
+    """A ground conjunction over provisional ids: sorted fact ids without repeats and
+    the (shared, deduplicated) numeric conditions."""
+
+    positive: tuple[int, ...]
+    negative: tuple[int, ...]
+    numeric: tuple[NumericCondition, ...]
 
 
 @dataclass(slots=True)
@@ -774,7 +813,7 @@ class _Effect:
     condition: list[_Conj] | None
     add: list[int] = field(default_factory=list)
     delete: list[int] = field(default_factory=list)
-    numeric: list[tuple[int, str, NumExpr]] = field(default_factory=list)
+    numeric: list[NumericAssignment] = field(default_factory=list)
 
 
 @dataclass(slots=True)
@@ -874,15 +913,18 @@ class _Instantiator:
         self._templates: dict[int, tuple[_LinearTemplate | None, Expression, Expression, str]] = {}
         self._effects: dict[tuple[int, tuple[str, ...]], object] = {}
 
-    def _key(
-        self, construct: Expression | Comparison, mapping: Mapping_
-    ) -> tuple[int, tuple[str, ...]]:
+    def _variables(self, construct: Expression | Comparison) -> tuple[str, ...]:
         ident = id(construct)
         names = self._variables_of.get(ident)
         if names is None:
             names = tuple(dict.fromkeys(_expression_variables(construct)))
             self._variables_of[ident] = names
-        return ident, tuple([mapping.get(n, n) for n in names])
+        return names
+
+    def _key(
+        self, construct: Expression | Comparison, mapping: Mapping_
+    ) -> tuple[int, tuple[str, ...]]:
+        return id(construct), tuple([mapping.get(n, n) for n in self._variables(construct)])
 
     def cached_expression(self, expr: Expression, mapping: Mapping_) -> NumExpr:
         key = self._key(expr, mapping)
@@ -897,7 +939,7 @@ class _Instantiator:
             raise _Undefined
         return hit  # type: ignore[return-value]
 
-    def cached_comparison(self, cmp: Comparison, mapping: Mapping_) -> tuple[NumExpr, str] | bool:
+    def cached_comparison(self, cmp: Comparison, mapping: Mapping_) -> NumericCondition | bool:
         key = self._key(cmp, mapping)
         hit = self._cache.get(key)
         if hit is None:
@@ -1003,7 +1045,7 @@ class _Instantiator:
                 constant += weight * value
         return weights, constant
 
-    def comparison(self, cmp: Comparison, mapping: Mapping_) -> tuple[NumExpr, str] | bool:
+    def comparison(self, cmp: Comparison, mapping: Mapping_) -> NumericCondition | bool:
         template, high, low, op = self._template(cmp)
         if template is not None:
             difference: tuple[dict[int, float], float] | None = self._ground_template(
@@ -1029,7 +1071,7 @@ class _Instantiator:
             if op == ">":
                 return value > 0
             return value == 0
-        return expr, op
+        return NumericCondition(expr, op)  # type: ignore[arg-type]
 
     def conjunct(self, literals: tuple[CompiledLiteral, ...], mapping: Mapping_) -> _Conj | None:
         """The ground conjunction, or None when it is statically false."""
@@ -1037,7 +1079,7 @@ class _Instantiator:
         fact_ids = self.fact_ids
         positive: list[int] = []
         negative: list[int] = []
-        numeric: list[tuple[NumExpr, str]] = []
+        numeric: list[NumericCondition] = []
         try:
             for kind, name, args, cmp in literals:
                 if kind <= _FLUENT_NEG:
@@ -1074,12 +1116,90 @@ class _Instantiator:
             return None
         if negative and positive and not set(positive).isdisjoint(negative):
             return None
-        return _Conj(positive, negative, numeric)
+        return _Conj(
+            tuple(sorted(set(positive))) if len(positive) > 1 else tuple(positive),
+            tuple(sorted(set(negative))) if len(negative) > 1 else tuple(negative),
+            tuple(dict.fromkeys(numeric)) if len(numeric) > 1 else tuple(numeric),
+        )
+
+    def compile_fast(
+        self, literals: Sequence[CompiledLiteral], names: Sequence[str]
+    ) -> tuple[_FastLiteral, ...]:
+        """``literals`` with argument getters over an argument tuple ordered as ``names``."""
+        fast = []
+        for kind, name, terms, cmp in literals:
+            if kind in (_EQ, _NEQ):
+                getter = _args_getter((name, terms[0]), names)
+            else:
+                getter = _args_getter(terms, names)
+            cmp_getter = _args_getter(self._variables(cmp), names) if cmp is not None else _no_args
+            fast.append((kind, name, getter, cmp, cmp_getter))
+        return tuple(fast)
+
+    def fast_conjunct(
+        self, fast: tuple[_FastLiteral, ...], args: tuple[str, ...], mapping: Mapping_
+    ) -> _Conj | None:
+        """:meth:`conjunct` of compiled literals (see :meth:`compile_fast`), grounded from
+        an argument tuple (``mapping`` is the same binding, for comparisons not yet seen)."""
+        fact_ids = self.fact_ids
+        static_atoms = self.ctx.static_atoms
+        positive: list[int] = []
+        negative: list[int] = []
+        numeric: list[NumericCondition] = []
+        cache = self._cache
+        for kind, name, getter, cmp, cmp_getter in fast:
+            if kind == _NUMERIC:
+                assert cmp is not None
+                key = (id(cmp), cmp_getter(args))
+                outcome = cache.get(key)
+                if outcome is None:
+                    try:
+                        outcome = self.comparison(cmp, mapping)
+                    except _Undefined:
+                        outcome = _UNDEFINED
+                    cache[key] = outcome
+                if outcome is False or outcome is _UNDEFINED:
+                    return None
+                if outcome is not True:
+                    numeric.append(outcome)  # type: ignore[arg-type]
+            elif kind == _FLUENT_POS:
+                index = fact_ids.get((name, getter(args)))
+                if index is None:
+                    return None
+                positive.append(index)
+            elif kind == _FLUENT_NEG:
+                index = fact_ids.get((name, getter(args)))
+                if index is not None:
+                    negative.append(index)
+            elif kind == _STATIC_POS:
+                if (name, getter(args)) not in static_atoms:
+                    return None
+            elif kind == _STATIC_NEG:
+                if (name, getter(args)) in static_atoms:
+                    return None
+            else:
+                left, right = getter(args)
+                if (left == right) != (kind == _EQ):
+                    return None
+        if negative and positive and not set(positive).isdisjoint(negative):
+            return None
+        return _Conj(
+            tuple(sorted(set(positive))) if len(positive) > 1 else tuple(positive),
+            tuple(sorted(set(negative))) if len(negative) > 1 else tuple(negative),
+            tuple(dict.fromkeys(numeric)) if len(numeric) > 1 else tuple(numeric),
+        )
+
+    def precondition(self, rule: Rule, args: tuple[str, ...], mapping: Mapping_) -> _Conj | None:
+        """The ground ``rule.residual`` (fluent atoms and fluent comparisons)."""
+        fast = rule.fast_residual
+        if fast is None:
+            fast = rule.fast_residual = self.compile_fast(rule.residual, rule.variable_names)
+        return self.fast_conjunct(fast, args, mapping)
 
     def action(self, rule: Rule, args: tuple[str, ...]) -> _Action | None:
         mapping = dict(zip(rule.variable_names, args, strict=True))
         # a reached instance satisfies the static part of its rule (see Rule.residual)
-        pre = self.conjunct(rule.residual, mapping)
+        pre = self.precondition(rule, args, mapping)
         if pre is None:
             return None
         action = self.ctx.domain.actions[rule.action_index]
@@ -1088,7 +1208,7 @@ class _Instantiator:
         key = (rule.action_index, name_args)
         cached = self._effects.get(key)
         if cached is None:
-            cached = self._ground_effects(rule, mapping)
+            cached = self._ground_effects(rule, args, mapping)
             self._effects[key] = cached
         if not isinstance(cached, tuple):
             return None
@@ -1096,8 +1216,24 @@ class _Instantiator:
         cost: float = cached[1]
         return _Action(action.name, name_args, pre, effects, cost)
 
+    def _fast_effect(self, template: _EffectTemplate, action_index: int) -> _FastEffect:
+        fast = template.fast
+        if fast is None:
+            names = [v.name for v in self.ctx.domain.actions[action_index].parameters]
+            condition = (
+                None
+                if template.condition is None
+                else tuple(self.compile_fast(c, names) for c in template.condition)
+            )
+            parts = tuple(
+                (part.kind, part.name, _args_getter(part.args, names), part.op, part.value)
+                for part in template.parts
+            )
+            fast = template.fast = _FastEffect(condition, parts)
+        return fast
+
     def _ground_effects(
-        self, rule: Rule, mapping: Mapping_
+        self, rule: Rule, args: tuple[str, ...], mapping: Mapping_
     ) -> tuple[list[_Effect], float] | object:
         unconditional = _Effect(None)
         conditional: dict[tuple[object, ...], _Effect] = {}
@@ -1105,9 +1241,47 @@ class _Instantiator:
         fact_ids = self.fact_ids
         try:
             for template in self.reach.effects[rule.action_index]:
+                if not template.variables:  # the common case, without a mapping per part
+                    fast = self._fast_effect(template, rule.action_index)
+                    if fast.condition is None:
+                        target: _Effect | None = unconditional
+                    else:
+                        ground: list[_Conj] = []
+                        target = None
+                        for literals in fast.condition:
+                            conj = self.fast_conjunct(literals, args, mapping)
+                            if conj is None:
+                                continue
+                            if not conj.positive and not conj.negative and not conj.numeric:
+                                target = unconditional
+                                break
+                            ground.append(conj)
+                        if target is None:
+                            if not ground:
+                                continue
+                            target = self._conditional_target(ground, conditional)
+                    assert target is not None
+                    for kind, name, getter, op, value in fast.parts:
+                        if kind == "num":
+                            assert value is not None
+                            ground_value = self.cached_expression(value, mapping)
+                            var = self.var((name, getter(args)))
+                            target.numeric.append(NumericAssignment(var, op, ground_value))  # type: ignore[arg-type]
+                            if (
+                                target is unconditional
+                                and name == "total-cost"
+                                and op == "increase"
+                                and isinstance(ground_value, Const)
+                            ):
+                                cost = ground_value.value
+                        else:
+                            index = fact_ids.get((name, getter(args)))
+                            if index is not None:
+                                (target.add if kind == "add" else target.delete).append(index)
+                    continue
                 for inner in _forall_bindings(self.reach, template, mapping):
                     if template.condition is None:
-                        target: _Effect | None = unconditional
+                        target = unconditional
                     else:
                         target = self._effect_target(
                             template.condition, inner, unconditional, conditional
@@ -1118,16 +1292,16 @@ class _Instantiator:
                     for part in template.parts:
                         if part.kind == "num":
                             assert part.value is not None
-                            value = self.cached_expression(part.value, inner)
+                            amount = self.cached_expression(part.value, inner)
                             var = self.var((part.name, _ground_args(part.args, inner)))
-                            target.numeric.append((var, part.op, value))
+                            target.numeric.append(NumericAssignment(var, part.op, amount))  # type: ignore[arg-type]
                             if (
                                 target is unconditional
                                 and part.name == "total-cost"
                                 and part.op == "increase"
-                                and isinstance(value, Const)
+                                and isinstance(amount, Const)
                             ):
-                                cost = value.value
+                                cost = amount.value
                         else:
                             index = fact_ids.get((part.name, _ground_args(part.args, inner)))
                             if index is not None:
@@ -1153,9 +1327,14 @@ class _Instantiator:
             ground.append(g)
         if not ground:
             return None
-        key = tuple(
-            (tuple(sorted(g.positive)), tuple(sorted(g.negative)), tuple(g.numeric)) for g in ground
-        )
+        return self._conditional_target(ground, conditional)
+
+    @staticmethod
+    def _conditional_target(
+        ground: list[_Conj], conditional: dict[tuple[object, ...], _Effect]
+    ) -> _Effect:
+        """The conditional effect (one per distinct ground condition) to add parts to."""
+        key = tuple((g.positive, g.negative, g.numeric) for g in ground)
         target = conditional.get(key)
         if target is None:
             target = _Effect(ground)
@@ -1175,7 +1354,7 @@ class _Instantiator:
 # ------------------------------------------------------------------ relevance
 
 
-def _remap_expr(expr: NumExpr, remap: dict[int, int]) -> NumExpr:
+def _remap_expr(expr: NumExpr, remap: Sequence[int]) -> NumExpr:
     if isinstance(expr, Const):
         return expr
     if isinstance(expr, Var):
@@ -1185,31 +1364,42 @@ def _remap_expr(expr: NumExpr, remap: dict[int, int]) -> NumExpr:
     return Binary(expr.op, _remap_expr(expr.left, remap), _remap_expr(expr.right, remap))
 
 
+def _remap_condition(condition: NumericCondition, remap: Sequence[int]) -> NumericCondition:
+    return NumericCondition(_remap_expr(condition.expr, remap), condition.op)
+
+
 def _finish(
     ctx: LiftedContext, inst: _Instantiator, actions: list[_Action], goal: list[_Conj]
 ) -> GroundTask:
+    # relevance: facts and variables some condition (or the goal) reads, closed over the
+    # numeric effects that assign relevant variables
     relevant_facts: set[int] = set()
-    relevant_vars: set[int] = set()
-
-    noted: set[int] = set()  # the instantiator shares one (expr, op) per ground comparison
+    conditions: dict[int, NumericCondition] = {}  # distinct objects (shared by the instantiator)
 
     def note(conj: _Conj) -> None:
         relevant_facts.update(conj.positive)
         relevant_facts.update(conj.negative)
-        for entry in conj.numeric:
-            if id(entry) not in noted:
-                noted.add(id(entry))
-                relevant_vars.update(entry[0].variables())
+        for cond in conj.numeric:
+            conditions[id(cond)] = cond
 
     for conj in goal:
         note(conj)
+    noted_effects: dict[int, list[_Effect]] = {}
     for action in actions:
         note(action.pre)
-        for eff in action.effects:
-            for conj in eff.condition or ():
-                note(conj)
+        if id(action.effects) not in noted_effects:
+            noted_effects[id(action.effects)] = action.effects
+            for eff in action.effects:
+                for conj in eff.condition or ():
+                    note(conj)
+    relevant_vars: set[int] = set()
+    for cond in conditions.values():
+        relevant_vars.update(cond.expr.variables())
     numeric_effects = [
-        (var, expr) for action in actions for eff in action.effects for var, _, expr in eff.numeric
+        (assignment.var, assignment.expr)
+        for effects in noted_effects.values()
+        for eff in effects
+        for assignment in eff.numeric
     ]
     changed = True
     while changed:
@@ -1221,65 +1411,84 @@ def _finish(
                         relevant_vars.add(used)
                         changed = True
 
+    # new ids keep the provisional order, so sorted id tuples stay sorted
     fact_keys = list(inst.fact_ids)
-    kept_facts = [i for i in range(len(fact_keys)) if i in relevant_facts]
-    fact_remap = {old: new for new, old in enumerate(kept_facts)}
+    kept_facts = sorted(relevant_facts)
+    fact_remap = [-1] * len(fact_keys)
+    for new, old in enumerate(kept_facts):
+        fact_remap[old] = new
+    identity_facts = len(kept_facts) == len(fact_keys)
     var_keys = list(inst.var_ids)
-    kept_vars = [i for i in range(len(var_keys)) if i in relevant_vars]
-    var_remap = {old: new for new, old in enumerate(kept_vars)}
+    kept_vars = sorted(relevant_vars)
+    var_remap = [-1] * len(var_keys)
+    for new, old in enumerate(kept_vars):
+        var_remap[old] = new
     identity_vars = len(kept_vars) == len(var_keys)
 
-    def expr_of(expr: NumExpr) -> NumExpr:
-        return expr if identity_vars else _remap_expr(expr, var_remap)
+    remapped: dict[int, NumericCondition] = {}
 
-    conditions: dict[int, NumericCondition] = {}
-
-    def condition(entry: tuple[NumExpr, str]) -> NumericCondition:
-        # the instantiator shares one (expr, op) tuple per distinct ground comparison
-        made = conditions.get(id(entry))
-        if made is None:
-            made = NumericCondition(expr_of(entry[0]), entry[1])  # type: ignore[arg-type]
-            conditions[id(entry)] = made
-        return made
+    def numeric_of(conj: _Conj) -> tuple[NumericCondition, ...]:
+        if identity_vars:
+            return conj.numeric
+        result = []
+        for cond in conj.numeric:
+            made = remapped.get(id(cond))
+            if made is None:
+                made = remapped[id(cond)] = _remap_condition(cond, var_remap)
+            result.append(made)
+        return tuple(result)
 
     def conjunction(conj: _Conj) -> GroundConjunction:
-        return GroundConjunction.make(
-            [fact_remap[f] for f in conj.positive],
-            [fact_remap[f] for f in conj.negative],
-            [condition(entry) for entry in conj.numeric],
+        if identity_facts:
+            return GroundConjunction(conj.positive, conj.negative, numeric_of(conj))
+        return GroundConjunction(
+            tuple([fact_remap[f] for f in conj.positive]),
+            tuple([fact_remap[f] for f in conj.negative]),
+            numeric_of(conj),
         )
 
-    def effect(eff: _Effect, condition: Sequence[GroundConjunction]) -> GroundEffect | None:
-        adds = [fact_remap[f] for f in eff.add if f in fact_remap]
-        dels = [fact_remap[f] for f in eff.delete if f in fact_remap]
-        numeric = [
-            NumericAssignment(var_remap[v], op, expr_of(e))  # type: ignore[arg-type]
-            for v, op, e in eff.numeric
-            if v in var_remap
-        ]
+    def effect(eff: _Effect, condition: tuple[GroundConjunction, ...]) -> GroundEffect | None:
+        if identity_facts:
+            adds, dels = eff.add, eff.delete
+        else:
+            adds = [r for r in [fact_remap[f] for f in eff.add] if r >= 0]
+            dels = [r for r in [fact_remap[f] for f in eff.delete] if r >= 0]
+        if identity_vars:
+            numeric = eff.numeric
+        else:
+            numeric = [
+                NumericAssignment(var_remap[a.var], a.op, _remap_expr(a.expr, var_remap))
+                for a in eff.numeric
+                if var_remap[a.var] >= 0
+            ]
         if not adds and not dels and not numeric:
             return None
-        return GroundEffect.make(condition, adds, dels, numeric)
+        return GroundEffect(
+            condition,
+            tuple(sorted(set(adds))) if len(adds) > 1 else tuple(adds),
+            tuple(sorted(set(dels))) if len(dels) > 1 else tuple(dels),
+            tuple(numeric),
+        )
 
     by_step: dict[tuple[str, tuple[str, ...]], list[GroundAction]] = {}
     ordered: list[GroundAction] = []
-    empty = GroundEffect.make((), (), (), ())
-    built: dict[int, tuple[GroundEffect | None, list[GroundEffect]]] = {}
+    empty = GroundEffect((), (), (), ())
+    built: dict[int, tuple[GroundEffect | None, tuple[GroundEffect, ...]]] = {}
     for action in actions:
         made_effects = built.get(id(action.effects))
         if made_effects is None:
             conditional_made = []
             for eff in action.effects[1:]:
                 assert eff.condition is not None
-                made = effect(eff, [conjunction(c) for c in eff.condition])
+                made = effect(eff, tuple([conjunction(c) for c in eff.condition]))
                 if made is not None:
                     conditional_made.append(made)
-            made_effects = (effect(action.effects[0], ()), conditional_made)
+            made_effects = (effect(action.effects[0], ()), tuple(conditional_made))
             built[id(action.effects)] = made_effects
         main, conditional = made_effects
         if main is None and not conditional:
             continue
-        ground_action = make_action(
+        ground_action = GroundAction(
             action.name,
             action.args,
             conjunction(action.pre),
@@ -1287,20 +1496,23 @@ def _finish(
             conditional,
             action.cost,
         )
-        same = by_step.setdefault((action.name, action.args), [])
-        if same and ground_action in same:
+        same = by_step.get((action.name, action.args))
+        if same is None:
+            by_step[(action.name, action.args)] = [ground_action]
+        elif ground_action in same:
             continue
-        same.append(ground_action)
+        else:
+            same.append(ground_action)
         ordered.append(ground_action)
 
-    facts = tuple(Atom(fact_keys[i][0], fact_keys[i][1]) for i in kept_facts)
-    fluents = tuple(FluentRef(var_keys[i][0], var_keys[i][1]) for i in kept_vars)
+    facts = tuple([Atom(fact_keys[i][0], fact_keys[i][1]) for i in kept_facts])
+    fluents = tuple([FluentRef(var_keys[i][0], var_keys[i][1]) for i in kept_vars])
     init_facts = 0
     for key in ctx.fluent_init:
         index = inst.fact_ids.get(key)
-        if index is not None and index in fact_remap:
+        if index is not None and fact_remap[index] >= 0:
             init_facts |= 1 << fact_remap[index]
-    init_values = tuple(ctx.initial_values.get(var_keys[i], math.nan) for i in kept_vars)
+    init_values = tuple([ctx.initial_values.get(var_keys[i], math.nan) for i in kept_vars])
     action_tuple = tuple(ordered)
     return GroundTask(
         facts=facts,
@@ -1311,10 +1523,10 @@ def _finish(
         static_keys=frozenset(ctx.static_atoms),
         static_predicates=ctx.static_predicates,
         irrelevant_keys=frozenset(
-            fact_keys[i] for i in range(len(fact_keys)) if i not in fact_remap
+            [fact_keys[i] for i in range(len(fact_keys)) if fact_remap[i] < 0]
         ),
         irrelevant_fluent_keys=frozenset(
-            var_keys[i] for i in range(len(var_keys)) if i not in var_remap
+            [var_keys[i] for i in range(len(var_keys)) if var_remap[i] < 0]
         ),
         static_value_keys=ctx.static_values,
         fact_ids={atom: i for i, atom in enumerate(facts)},

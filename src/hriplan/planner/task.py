@@ -38,14 +38,32 @@ class StateMismatchError(PlanningError):
 
 
 # ------------------------------------------------------------------ expressions
+#
+# The ground classes below are immutable by convention: plain ``__slots__`` classes
+# with explicit ``__eq__``/``__hash__`` rather than frozen dataclasses, because
+# grounding builds thousands of them and a frozen dataclass's ``__init__`` costs
+# several times more (measured: 3.3 µs against 0.6 µs for a NumericCondition).
 
 
-@dataclass(frozen=True, slots=True)
 class Linear:
     """``constant + Σ weight·values[var]``."""
 
-    terms: tuple[tuple[int, float], ...]
-    constant: float = 0.0
+    __slots__ = ("constant", "terms")
+
+    def __init__(self, terms: tuple[tuple[int, float], ...], constant: float = 0.0) -> None:
+        self.terms = terms
+        self.constant = constant
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            type(other) is Linear and self.terms == other.terms and self.constant == other.constant
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.terms, self.constant))
+
+    def __repr__(self) -> str:
+        return f"Linear(terms={self.terms!r}, constant={self.constant!r})"
 
     def evaluate(self, values: Sequence[float]) -> float:
         total = self.constant
@@ -54,12 +72,23 @@ class Linear:
         return total
 
     def variables(self) -> tuple[int, ...]:
-        return tuple(var for var, _ in self.terms)
+        return tuple([var for var, _ in self.terms])
 
 
-@dataclass(frozen=True, slots=True)
 class Const:
-    value: float
+    __slots__ = ("value",)
+
+    def __init__(self, value: float) -> None:
+        self.value = value
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is Const and self.value == other.value
+
+    def __hash__(self) -> int:
+        return hash(("const", self.value))
+
+    def __repr__(self) -> str:
+        return f"Const(value={self.value!r})"
 
     def evaluate(self, values: Sequence[float]) -> float:
         return self.value
@@ -68,9 +97,20 @@ class Const:
         return ()
 
 
-@dataclass(frozen=True, slots=True)
 class Var:
-    index: int
+    __slots__ = ("index",)
+
+    def __init__(self, index: int) -> None:
+        self.index = index
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is Var and self.index == other.index
+
+    def __hash__(self) -> int:
+        return hash(("var", self.index))
+
+    def __repr__(self) -> str:
+        return f"Var(index={self.index!r})"
 
     def evaluate(self, values: Sequence[float]) -> float:
         return values[self.index]
@@ -79,11 +119,29 @@ class Var:
         return (self.index,)
 
 
-@dataclass(frozen=True, slots=True)
 class Binary:
-    op: TypingLiteral["+", "-", "*", "/"]
-    left: NumExpr
-    right: NumExpr
+    __slots__ = ("left", "op", "right")
+
+    def __init__(
+        self, op: TypingLiteral["+", "-", "*", "/"], left: NumExpr, right: NumExpr
+    ) -> None:
+        self.op = op
+        self.left = left
+        self.right = right
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            type(other) is Binary
+            and self.op == other.op
+            and self.left == other.left
+            and self.right == other.right
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.op, self.left, self.right))
+
+    def __repr__(self) -> str:
+        return f"Binary(op={self.op!r}, left={self.left!r}, right={self.right!r})"
 
     def evaluate(self, values: Sequence[float]) -> float:
         a = self.left.evaluate(values)
@@ -178,29 +236,30 @@ def _condition_test(expr: NumExpr, op: ConditionOperator) -> Callable[[Sequence[
     return lambda v: evaluate(v) > 0
 
 
-def _never(values: Sequence[float]) -> bool:
-    return False
-
-
-@dataclass(frozen=True, slots=True)
 class NumericCondition:
     """``expr op 0``."""
 
-    expr: NumExpr
-    op: ConditionOperator
-    test: Callable[[Sequence[float]], bool] = field(
-        default=_never,
-        compare=False,
-        repr=False,  # set in __post_init__
-    )
-    _hash: int = field(default=0, compare=False, repr=False)  # set in __post_init__
+    __slots__ = ("_hash", "expr", "op", "test")
 
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "test", _condition_test(self.expr, self.op))
-        object.__setattr__(self, "_hash", hash((self.expr, self.op)))
+    def __init__(self, expr: NumExpr, op: ConditionOperator) -> None:
+        self.expr = expr
+        self.op = op
+        self.test: Callable[[Sequence[float]], bool] = _condition_test(expr, op)
+        self._hash = hash((expr, op))  # computed once: conditions are hashed over and over
 
-    def __hash__(self) -> int:  # computed once: conditions are hashed over and over
+    def __eq__(self, other: object) -> bool:
+        return (
+            type(other) is NumericCondition
+            and self._hash == other._hash
+            and self.op == other.op
+            and self.expr == other.expr
+        )
+
+    def __hash__(self) -> int:
         return self._hash
+
+    def __repr__(self) -> str:
+        return f"NumericCondition(expr={self.expr!r}, op={self.op!r})"
 
     def holds(self, values: Sequence[float]) -> bool:
         return self.test(values)
@@ -214,13 +273,29 @@ class NumericCondition:
         return var, -expr.constant / weight
 
 
-@dataclass(frozen=True, slots=True)
 class NumericAssignment:
     """``op values[var] expr`` (``assign``, ``increase``, ``decrease``, ``scale-up/down``)."""
 
-    var: int
-    op: AssignOperator
-    expr: NumExpr
+    __slots__ = ("expr", "op", "var")
+
+    def __init__(self, var: int, op: AssignOperator, expr: NumExpr) -> None:
+        self.var = var
+        self.op = op
+        self.expr = expr
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            type(other) is NumericAssignment
+            and self.var == other.var
+            and self.op == other.op
+            and self.expr == other.expr
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.var, self.op, self.expr))
+
+    def __repr__(self) -> str:
+        return f"NumericAssignment(var={self.var!r}, op={self.op!r}, expr={self.expr!r})"
 
     def new_value(self, current: float, old_values: Sequence[float]) -> float:
         value = self.expr.evaluate(old_values)
@@ -247,26 +322,52 @@ def mask_of(ids: Iterable[int]) -> int:
     return mask
 
 
-@dataclass(frozen=True, slots=True)
 class GroundConjunction:
-    """Positive facts, negative facts and numeric conditions that must all hold."""
+    """Positive facts, negative facts and numeric conditions that must all hold.
 
-    positive: tuple[int, ...] = ()
-    negative: tuple[int, ...] = ()
-    numeric: tuple[NumericCondition, ...] = ()
-    positive_mask: int = field(default=0, compare=False)
-    negative_mask: int = field(default=0, compare=False)
+    ``positive`` and ``negative`` are sorted fact ids without repeats (use :meth:`make`
+    from arbitrary iterables); the masks are derived from them.
+    """
+
+    __slots__ = ("negative", "negative_mask", "numeric", "positive", "positive_mask")
+
+    def __init__(
+        self,
+        positive: tuple[int, ...] = (),
+        negative: tuple[int, ...] = (),
+        numeric: tuple[NumericCondition, ...] = (),
+    ) -> None:
+        self.positive = positive
+        self.negative = negative
+        self.numeric = numeric
+        self.positive_mask = mask_of(positive)
+        self.negative_mask = mask_of(negative)
 
     @staticmethod
     def make(
         positive: Iterable[int], negative: Iterable[int], numeric: Iterable[NumericCondition]
     ) -> GroundConjunction:
-        pos = tuple(sorted(set(positive)))
-        neg = tuple(sorted(set(negative)))
         num = tuple(numeric)
         if len(num) > 1:
             num = tuple(dict.fromkeys(num))
-        return GroundConjunction(pos, neg, num, mask_of(pos), mask_of(neg))
+        return GroundConjunction(tuple(sorted(set(positive))), tuple(sorted(set(negative))), num)
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            type(other) is GroundConjunction
+            and self.positive_mask == other.positive_mask
+            and self.negative_mask == other.negative_mask
+            and self.numeric == other.numeric
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.positive_mask, self.negative_mask, self.numeric))
+
+    def __repr__(self) -> str:
+        return (
+            f"GroundConjunction(positive={self.positive!r}, negative={self.negative!r}, "
+            f"numeric={self.numeric!r})"
+        )
 
     def holds(self, state: State) -> bool:
         facts = state.facts
@@ -280,19 +381,27 @@ class GroundConjunction:
         return True
 
 
-@dataclass(frozen=True, slots=True)
 class GroundEffect:
     """Adds, deletes and numeric assignments, fired when one of ``condition`` holds.
 
     An empty ``condition`` tuple means unconditional.
     """
 
-    condition: tuple[GroundConjunction, ...]
-    add: tuple[int, ...]
-    delete: tuple[int, ...]
-    numeric: tuple[NumericAssignment, ...]
-    add_mask: int = field(default=0, compare=False)
-    delete_mask: int = field(default=0, compare=False)
+    __slots__ = ("add", "add_mask", "condition", "delete", "delete_mask", "numeric")
+
+    def __init__(
+        self,
+        condition: tuple[GroundConjunction, ...],
+        add: tuple[int, ...],
+        delete: tuple[int, ...],
+        numeric: tuple[NumericAssignment, ...],
+    ) -> None:
+        self.condition = condition
+        self.add = add
+        self.delete = delete
+        self.numeric = numeric
+        self.add_mask = mask_of(add)
+        self.delete_mask = mask_of(delete)
 
     @staticmethod
     def make(
@@ -301,27 +410,74 @@ class GroundEffect:
         delete: Iterable[int],
         numeric: Iterable[NumericAssignment],
     ) -> GroundEffect:
-        adds = tuple(sorted(set(add)))
-        dels = tuple(sorted(set(delete)))
         return GroundEffect(
-            tuple(condition), adds, dels, tuple(numeric), mask_of(adds), mask_of(dels)
+            tuple(condition), tuple(sorted(set(add))), tuple(sorted(set(delete))), tuple(numeric)
+        )
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            type(other) is GroundEffect
+            and self.add_mask == other.add_mask
+            and self.delete_mask == other.delete_mask
+            and self.numeric == other.numeric
+            and self.condition == other.condition
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.condition, self.add_mask, self.delete_mask, self.numeric))
+
+    def __repr__(self) -> str:
+        return (
+            f"GroundEffect(condition={self.condition!r}, add={self.add!r}, "
+            f"delete={self.delete!r}, numeric={self.numeric!r})"
         )
 
     def fires(self, state: State) -> bool:
         return any(c.holds(state) for c in self.condition)
 
 
-@dataclass(frozen=True, slots=True)
 class GroundAction:
     """A ground action: one conjunctive precondition, unconditional and conditional effects."""
 
-    name: str
-    args: tuple[str, ...]
-    precondition: GroundConjunction
-    effect: GroundEffect
-    conditional: tuple[GroundEffect, ...] = ()
-    cost: float = 1.0
-    keep_mask: int = field(default=-1, compare=False)
+    __slots__ = ("args", "conditional", "cost", "effect", "keep_mask", "name", "precondition")
+
+    def __init__(
+        self,
+        name: str,
+        args: tuple[str, ...],
+        precondition: GroundConjunction,
+        effect: GroundEffect,
+        conditional: tuple[GroundEffect, ...] = (),
+        cost: float = 1.0,
+    ) -> None:
+        self.name = name
+        self.args = args
+        self.precondition = precondition
+        self.effect = effect
+        self.conditional = conditional
+        self.cost = cost
+        self.keep_mask = ~effect.delete_mask
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            type(other) is GroundAction
+            and self.name == other.name
+            and self.args == other.args
+            and self.cost == other.cost
+            and self.precondition == other.precondition
+            and self.effect == other.effect
+            and self.conditional == other.conditional
+        )
+
+    def __hash__(self) -> int:
+        return hash((self.name, self.args, self.precondition, self.effect, self.conditional))
+
+    def __repr__(self) -> str:
+        return (
+            f"GroundAction(name={self.name!r}, args={self.args!r}, "
+            f"precondition={self.precondition!r}, effect={self.effect!r}, "
+            f"conditional={self.conditional!r}, cost={self.cost!r})"
+        )
 
     @property
     def step(self) -> PlanStep:
@@ -372,9 +528,7 @@ def make_action(
     conditional: Sequence[GroundEffect] = (),
     cost: float = 1.0,
 ) -> GroundAction:
-    return GroundAction(
-        name, args, precondition, effect, tuple(conditional), cost, ~effect.delete_mask
-    )
+    return GroundAction(name, args, precondition, effect, tuple(conditional), cost)
 
 
 # ---------------------------------------------------------- successor generator
