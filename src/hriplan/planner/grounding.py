@@ -285,6 +285,9 @@ class _JoinStep:
     check_positions: tuple[tuple[int, str], ...]
     check_pairs: tuple[tuple[int, int], ...] = ()
     """``check_positions`` as (position, position binding the same variable in this atom)."""
+    typed_binds: tuple[tuple[int, frozenset[str]], ...] = ()
+    """Bound positions whose variable has a type narrower than ``object``: the objects
+    allowed there (checked as soon as the variable is bound, not after the whole join)."""
 
 
 @dataclass(slots=True)
@@ -308,6 +311,8 @@ class Rule:
     precondition: fluent atoms and non-static comparisons (the join and the static
     filters have decided the rest)."""
     plans: dict[int, tuple[list[_JoinStep], tuple[TypedName, ...]]] = field(default_factory=dict)
+    allowed: dict[str, frozenset[str]] = field(default_factory=dict)
+    """``type_checks`` as a mapping."""
     fast_residual: tuple[_FastLiteral, ...] | None = None
     """``residual`` with argument getters over an instance's argument tuple (made on first use)."""
 
@@ -338,6 +343,15 @@ class _EffectTemplate:
     fast: _FastEffect | None = None
     """Without ``forall`` variables: the condition and parts compiled over the action's
     argument tuple (made on first use)."""
+    static_adds: _StaticAdds | None = None
+    """Without ``forall`` variables: the static condition and the add parts compiled over
+    the action's argument tuple, for reachability (made on first use)."""
+
+
+_StaticAdds = tuple[
+    tuple[tuple[tuple[int, str, _ArgsGetter, CompiledLiteral], ...], ...] | None,
+    tuple[tuple[str, _ArgsGetter], ...],
+]
 
 
 @dataclass(frozen=True, slots=True)
@@ -353,8 +367,11 @@ def _plan_join(
     variables: Sequence[TypedName],
     static: Sequence[bool],
     initially_bound: Iterable[str] = (),
+    allowed: dict[str, frozenset[str]] | None = None,
 ) -> tuple[list[_JoinStep], tuple[TypedName, ...]]:
-    """Join order for ``body`` after atom ``start`` (-1: none) is bound: most-bound first."""
+    """Join order for ``body`` after atom ``start`` (-1: none) is bound: most-bound first.
+
+    ``allowed``: the objects of each typed variable, checked where a step binds it."""
     bound: set[str] = set(initially_bound)
     remaining = [i for i in range(len(body)) if i != start]
     if start >= 0:
@@ -398,6 +415,7 @@ def _plan_join(
                 tuple(binds),
                 tuple(checks),
                 tuple((pos, first[var]) for pos, var in checks),
+                tuple((pos, allowed[var]) for pos, var in binds if allowed and var in allowed),
             )
         )
     free = tuple(v for v in variables if v.name not in bound)
@@ -517,6 +535,7 @@ class _Reachability:
                     has_fluent,
                     missing=len(nullary),
                     static_flags=tuple(static_flags),
+                    allowed=dict(type_checks),
                     residual=tuple(
                         lit
                         for lit in literals
@@ -639,8 +658,47 @@ class _Reachability:
                 if missing[rule.index]:
                     continue
                 binding = _unify(rule.body[body_pos][1], args)
-                if binding is not None:
-                    self.join(rule, body_pos, binding)
+                if binding is None:
+                    continue
+                allowed = rule.allowed
+                if allowed and any(
+                    value not in allowed[var] for var, value in binding.items() if var in allowed
+                ):
+                    continue
+                self.join(rule, body_pos, binding)
+
+    def _static_adds(self, template: _EffectTemplate, action_index: int) -> _StaticAdds:
+        names = [v.name for v in self.ctx.domain.actions[action_index].parameters]
+        conditions = (
+            None
+            if template.condition is None
+            else tuple(
+                tuple(_static_literal(lit, names) for lit in conj)
+                for conj in template.static_condition
+            )
+        )
+        parts = tuple(
+            (part.name, _args_getter(part.args, names))
+            for part in template.parts
+            if part.kind == "add"
+        )
+        return conditions, parts
+
+    def _static_true(
+        self,
+        literal: tuple[int, str, _ArgsGetter, CompiledLiteral],
+        args: tuple[str, ...],
+        binding: Mapping_,
+    ) -> bool:
+        kind, name, getter, compiled = literal
+        if kind == _STATIC_POS:
+            return (name, getter(args)) in self.ctx.static_atoms
+        if kind == _STATIC_NEG:
+            return (name, getter(args)) not in self.ctx.static_atoms
+        if kind in (_EQ, _NEQ):
+            left, right = getter(args)
+            return (left == right) == (kind == _EQ)
+        return self.ctx.static_holds(compiled, binding)
 
     def check_time(self) -> None:
         if self.deadline is not None and time.monotonic() > self.deadline:
@@ -649,7 +707,7 @@ class _Reachability:
     def join(self, rule: Rule, start: int, binding: Mapping_) -> None:
         plan = rule.plans.get(start)
         if plan is None:  # planned on first use: many rules of a big DNF never fire
-            plan = _plan_join(rule.body, start, rule.variables, rule.static_flags)
+            plan = _plan_join(rule.body, start, rule.variables, rule.static_flags, (), rule.allowed)
             rule.plans[start] = plan
         steps, free = plan
         if steps:
@@ -672,10 +730,18 @@ class _Reachability:
             return
         pairs = step.check_pairs
         binds = step.bind_positions
+        typed = step.typed_binds
         last = depth + 1 == len(steps)
         for args in matches:
             if pairs and any(args[pos] != args[other] for pos, other in pairs):
                 continue
+            if typed:
+                if len(typed) == 1:
+                    pos, objects = typed[0]
+                    if args[pos] not in objects:
+                        continue
+                elif any(args[pos] not in objects for pos, objects in typed):
+                    continue
             if binds:
                 extended = binding.copy()
                 for pos, var in binds:
@@ -729,10 +795,9 @@ class _Reachability:
             self._instance(rule, binding)
 
     def _instance(self, rule: Rule, binding: Mapping_) -> None:
-        for var, allowed in rule.type_checks:
-            if binding[var] not in allowed:
-                return
-        key = (rule.index, tuple([binding[v] for v in rule.variable_names]))
+        # types were checked where the join bound each variable
+        args = tuple([binding[v] for v in rule.variable_names])
+        key = (rule.index, args)
         if key in self.instances:
             return
         ctx = self.ctx
@@ -743,6 +808,18 @@ class _Reachability:
         for template in self.effects[rule.action_index]:
             if not template.adds:
                 continue
+            if not template.variables:
+                adds = template.static_adds
+                if adds is None:
+                    adds = template.static_adds = self._static_adds(template, rule.action_index)
+                conditions, parts = adds
+                if conditions is None or any(
+                    all(self._static_true(lit, args, binding) for lit in conj)
+                    for conj in conditions
+                ):
+                    for name, getter in parts:
+                        self.add_atom((name, getter(args)))
+                continue
             for mapping in _forall_bindings(self, template, binding):
                 if any(
                     all(ctx.static_holds(lit, mapping) for lit in conj)
@@ -751,6 +828,16 @@ class _Reachability:
                     for part in template.parts:
                         if part.kind == "add":
                             self.add_atom((part.name, _ground_args(part.args, mapping)))
+
+
+def _static_literal(
+    literal: CompiledLiteral, names: Sequence[str]
+) -> tuple[int, str, _ArgsGetter, CompiledLiteral]:
+    """A static literal with its arguments getter (an equality gets both of its terms)."""
+    kind, name, terms, _ = literal
+    if kind in (_EQ, _NEQ):
+        return kind, name, _args_getter((name, terms[0]), names), literal
+    return kind, name, _args_getter(terms, names), literal
 
 
 def _unify(pattern: tuple[str, ...], args: tuple[str, ...]) -> Mapping_ | None:
