@@ -357,6 +357,8 @@ _StaticAdds = tuple[
 @dataclass(frozen=True, slots=True)
 class _FastEffect:
     condition: tuple[tuple[_FastLiteral, ...], ...] | None
+    static_condition: tuple[tuple[tuple[int, str, _ArgsGetter, CompiledLiteral], ...], ...] | None
+    """The condition when it only has static literals (decided without grounding it)."""
     parts: tuple[tuple[str, str, _ArgsGetter, str, Expression | None], ...]
     """(kind, name, arguments getter, assignment operator, value) per part."""
 
@@ -684,7 +686,7 @@ class _Reachability:
         )
         return conditions, parts
 
-    def _static_true(
+    def static_true(
         self,
         literal: tuple[int, str, _ArgsGetter, CompiledLiteral],
         args: tuple[str, ...],
@@ -814,8 +816,7 @@ class _Reachability:
                     adds = template.static_adds = self._static_adds(template, rule.action_index)
                 conditions, parts = adds
                 if conditions is None or any(
-                    all(self._static_true(lit, args, binding) for lit in conj)
-                    for conj in conditions
+                    all(self.static_true(lit, args, binding) for lit in conj) for conj in conditions
                 ):
                     for name, getter in parts:
                         self.add_atom((name, getter(args)))
@@ -1316,7 +1317,17 @@ class _Instantiator:
                 (part.kind, part.name, _args_getter(part.args, names), part.op, part.value)
                 for part in template.parts
             )
-            fast = template.fast = _FastEffect(condition, parts)
+            static = None
+            if template.condition is not None and all(
+                lit[0] in (_STATIC_POS, _STATIC_NEG, _EQ, _NEQ) or self.ctx.is_static_filter(lit)
+                for conj in template.condition
+                for lit in conj
+            ):
+                static = tuple(
+                    tuple(_static_literal(lit, names) for lit in conj)
+                    for conj in template.condition
+                )
+            fast = template.fast = _FastEffect(condition, static, parts)
         return fast
 
     def _ground_effects(
@@ -1332,6 +1343,14 @@ class _Instantiator:
                     fast = self._fast_effect(template, rule.action_index)
                     if fast.condition is None:
                         target: _Effect | None = unconditional
+                    elif fast.static_condition is not None:
+                        static_true = self.reach.static_true
+                        if not any(
+                            all(static_true(lit, args, mapping) for lit in conj)
+                            for conj in fast.static_condition
+                        ):
+                            continue
+                        target = unconditional
                     else:
                         ground: list[_Conj] = []
                         target = None

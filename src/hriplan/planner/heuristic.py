@@ -309,7 +309,7 @@ class RelaxedPlanHeuristic:
     def evaluate(self, state: State) -> Evaluation:
         """Relaxed plan for ``state`` (``value`` is infinite on a relaxed dead end)."""
         self.evaluations += 1
-        facts, values = state
+        facts, values = state.facts, state.values
         n_props = self.n_props
         level = [INFINITY] * n_props
         done = bytearray(n_props)

@@ -145,32 +145,21 @@ class _Searcher:
         # give up early, and GBFS then decides)
         on_path: set[int] = set()
         evaluation: Evaluation | None = None
-        # Brent's cycle detection along forced chains: compare with one saved state
-        # whose distance doubles, instead of hashing every state of the chain
-        saved: State | None = None
-        power = chain = 1
         while not task.is_goal(state):
             self.tick()
             applicable = task.applicable(state)
             if not applicable:
                 return None
             if len(applicable) == 1:
-                self.expanded += 1
-                self.generated += 1
-                successor = task.actions[applicable[0]].apply(state)
-                if successor == saved:
+                # forced moves, applied in place (see GroundTask.follow_forced)
+                steps, state, cycled = task.follow_forced(state, applicable[0], self.tick)
+                self.expanded += len(steps)
+                self.generated += len(steps)
+                if cycled:
                     return None
-                if chain == power:
-                    saved = successor
-                    power *= 2
-                    chain = 0
-                chain += 1
-                plan.append(applicable[0])
-                state = successor
+                plan.extend(steps)
                 evaluation = None
                 continue
-            saved = None
-            power = chain = 1
             key = hash(state)
             if key in on_path:
                 return None

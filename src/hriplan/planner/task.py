@@ -12,10 +12,10 @@ plan maps back to :class:`hriplan.planner.api.PlanStep`.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import Literal as TypingLiteral
-from typing import NamedTuple, TypeAlias, TypeVar
+from typing import TypeAlias, TypeVar
 
 from hriplan.errors import PlanningError
 from hriplan.pddl.model import AssignOperator, Atom, FluentRef
@@ -26,11 +26,66 @@ AtomKey: TypeAlias = tuple[str, tuple[str, ...]]
 _T = TypeVar("_T")
 
 
-class State(NamedTuple):
-    """A search state: a bitset of true facts and one value per numeric variable."""
+_HASH_MASK = (1 << 61) - 1
 
-    facts: int
-    values: tuple[float, ...]
+
+def values_hash(values: Sequence[float]) -> int:
+    """The order-aware hash of a value vector that :class:`State` keeps up to date
+    incrementally: the sum of one hash per (variable, value) pair, modulo 2**61 - 1."""
+    return sum([hash(pair) for pair in enumerate(values)]) % _HASH_MASK
+
+
+class State:
+    """A search state: a bitset of true facts and one value per numeric variable.
+
+    Immutable by convention. Unpacks as ``facts, values = state``. Its hash is computed
+    once, from a hash of ``values`` that :meth:`GroundAction.apply` updates from the
+    parent's in time proportional to the changed variables (not to all of them: with
+    thousands of numeric variables, rehashing every successor made search quadratic).
+    """
+
+    __slots__ = ("_hash", "_values_hash", "facts", "values")
+
+    def __init__(
+        self, facts: int, values: tuple[float, ...], values_hash: int | None = None
+    ) -> None:
+        self.facts = facts
+        self.values = values
+        self._values_hash = values_hash
+        self._hash: int | None = None
+
+    @property
+    def values_hash(self) -> int:
+        found = self._values_hash
+        if found is None:
+            found = self._values_hash = values_hash(self.values)
+        return found
+
+    def __hash__(self) -> int:
+        found = self._hash
+        if found is None:
+            found = self._hash = hash((self.facts, self.values_hash))
+        return found
+
+    def __eq__(self, other: object) -> bool:
+        if self is other:
+            return True
+        if type(other) is not State:
+            return NotImplemented
+        return (
+            self.facts == other.facts
+            and self.values_hash == other.values_hash
+            and self.values == other.values
+        )
+
+    def __iter__(self) -> Iterator[int | tuple[float, ...]]:
+        return iter((self.facts, self.values))
+
+    def __repr__(self) -> str:
+        return f"State(facts={self.facts!r}, values={self.values!r})"
+
+    def __reduce__(self) -> tuple[type[State], tuple[int, tuple[float, ...]]]:
+        return State, (self.facts, self.values)
 
 
 class StateMismatchError(PlanningError):
@@ -491,33 +546,78 @@ class GroundAction:
 
     def apply(self, state: State) -> State:
         """The successor state (PDDL 2.1: every condition and right-hand side reads ``state``)."""
-        facts, values = state
+        facts = state.facts
+        values = state.values
         numeric = self.effect.numeric
         if not self.conditional:
             new_facts = (facts & self.keep_mask) | self.effect.add_mask
             if not numeric:
-                return State(new_facts, values)
-            new_values = list(values)
-            for assignment in numeric:
-                var = assignment.var
-                new_values[var] = assignment.new_value(new_values[var], values)
-            return State(new_facts, tuple(new_values))
-        add = self.effect.add_mask
-        delete = self.effect.delete_mask
-        assignments = list(numeric)
-        for conditional in self.conditional:
-            if conditional.fires(state):
-                add |= conditional.add_mask
-                delete |= conditional.delete_mask
-                assignments.extend(conditional.numeric)
-        new_facts = (facts & ~delete) | add
-        if not assignments:
-            return State(new_facts, values)
+                return State(new_facts, values, state._values_hash)
+            assignments: Sequence[NumericAssignment] = numeric
+        else:
+            add = self.effect.add_mask
+            delete = self.effect.delete_mask
+            collected = list(numeric)
+            for conditional in self.conditional:
+                if conditional.fires(state):
+                    add |= conditional.add_mask
+                    delete |= conditional.delete_mask
+                    collected.extend(conditional.numeric)
+            new_facts = (facts & ~delete) | add
+            if not collected:
+                return State(new_facts, values, state._values_hash)
+            assignments = collected
         new_values = list(values)
+        running = state.values_hash  # computed once for a fresh state, then kept up to date
         for assignment in assignments:
             var = assignment.var
-            new_values[var] = assignment.new_value(new_values[var], values)
-        return State(new_facts, tuple(new_values))
+            old = new_values[var]
+            new = assignment.new_value(old, values)
+            new_values[var] = new
+            running = (running - hash((var, old)) + hash((var, new))) % _HASH_MASK
+        return State(new_facts, tuple(new_values), running)
+
+    def apply_in_place(self, facts: int, values: list[float], running: int) -> tuple[int, int]:
+        """:meth:`apply` on a mutable value list: the new facts and values hash.
+
+        Every right-hand side and condition still reads the values before the action
+        (the new values are computed first, then written).
+        """
+        numeric = self.effect.numeric
+        if not self.conditional:
+            new_facts = (facts & self.keep_mask) | self.effect.add_mask
+            if not numeric:
+                return new_facts, running
+            assignments: Sequence[NumericAssignment] = numeric
+        else:
+            before = State(facts, values)  # type: ignore[arg-type]  # read-only view
+            add = self.effect.add_mask
+            delete = self.effect.delete_mask
+            collected = list(numeric)
+            for conditional in self.conditional:
+                if conditional.fires(before):
+                    add |= conditional.add_mask
+                    delete |= conditional.delete_mask
+                    collected.extend(conditional.numeric)
+            new_facts = (facts & ~delete) | add
+            if not collected:
+                return new_facts, running
+            assignments = collected
+        if len(assignments) == 1:
+            (assignment,) = assignments
+            var = assignment.var
+            old = values[var]
+            new = assignment.new_value(old, values)
+            values[var] = new
+            return new_facts, (running - hash((var, old)) + hash((var, new))) % _HASH_MASK
+        pending: dict[int, float] = {}
+        for assignment in assignments:
+            var = assignment.var
+            pending[var] = assignment.new_value(pending.get(var, values[var]), values)
+        for var, new in pending.items():
+            running = (running - hash((var, values[var])) + hash((var, new))) % _HASH_MASK
+            values[var] = new
+        return new_facts, running
 
 
 def make_action(
@@ -601,7 +701,7 @@ class SuccessorGenerator:
 
     def applicable(self, state: State) -> list[int]:
         """Indices of the actions applicable in ``state``, ascending."""
-        facts, values = state
+        facts, values = state.facts, state.values
         actions = self._actions
         candidates: list[int] = list(self._untriggered)
         for signature, table in self._by_values:
@@ -689,6 +789,50 @@ class GroundTask:
         if len(state.values) != len(self.variables) or state.facts >> len(self.facts):
             raise StateMismatchError("the state does not belong to this ground task")
         return replace(self, init=state)
+
+    def follow_forced(
+        self, state: State, first: int, tick: Callable[[], None]
+    ) -> tuple[list[int], State, bool]:
+        """Apply action ``first`` to ``state``, then go on while the state is not a goal
+        and exactly one action is applicable (a forced move).
+
+        Returns the actions taken, the state reached and whether the moves went round
+        in a cycle (Brent's method: compare with one saved state whose distance
+        doubles). The values are updated in place in one list, so a forced move costs
+        time proportional to what it changes, not to the number of variables; ``tick``
+        is called before each move after the first (it may raise to stop).
+        """
+        actions = self.actions
+        values = list(state.values)
+        facts, running = actions[first].apply_in_place(state.facts, values, state.values_hash)
+        steps = [first]
+        saved: tuple[int, int, tuple[float, ...]] | None = None
+        power = chain = 1
+        view = State(facts, values)  # type: ignore[arg-type]  # read-only view
+        while True:
+            view.facts = facts
+            view._hash = None
+            if self.is_goal(view):
+                break
+            applicable = self.applicable(view)
+            if len(applicable) != 1:
+                break
+            tick()
+            facts, running = actions[applicable[0]].apply_in_place(facts, values, running)
+            steps.append(applicable[0])
+            if (
+                saved is not None
+                and saved[0] == facts
+                and saved[1] == running
+                and saved[2] == tuple(values)
+            ):
+                return steps, State(facts, tuple(values), running), True
+            if chain == power:
+                saved = (facts, running, tuple(values))
+                power *= 2
+                chain = 0
+            chain += 1
+        return steps, State(facts, tuple(values), running), False
 
     def is_goal(self, state: State) -> bool:
         return any(c.holds(state) for c in self.goal)
