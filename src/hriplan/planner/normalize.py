@@ -249,6 +249,13 @@ class _Normalizer:
         return list(result)
 
     def product(self, parts: list[list[Conjunct]]) -> list[Conjunct]:
+        if all(len(part) == 1 for part in parts):  # a plain conjunction: one pass
+            literals: dict[Literal, None] = {}
+            variables: tuple[TypedName, ...] = ()
+            for (conj,) in parts:
+                literals.update(dict.fromkeys(conj.literals))
+                variables += conj.variables
+            return [Conjunct(tuple(literals), variables)]
         result = [Conjunct()]
         for part in parts:
             if len(part) == 1:
