@@ -92,8 +92,23 @@ def _ground_args(args: tuple[str, ...], mapping: Mapping_) -> tuple[str, ...]:
 
 
 _ArgsGetter = Callable[[tuple[str, ...]], tuple[str, ...]]
-_FastLiteral = tuple[int, str, _ArgsGetter, Comparison | None, _ArgsGetter]
-"""(kind, predicate, atom arguments getter, comparison, comparison variables getter)"""
+_AtomGetter = tuple[AtomKey | None, str, _ArgsGetter]
+"""(the ground atom when the literal has no variable, else None; predicate; arguments getter)"""
+
+
+@dataclass(frozen=True, slots=True)
+class _FastConj:
+    """A conjunction of compiled literals grouped by kind, ground from an argument tuple
+    (see :meth:`_Instantiator.fast_conjunct`)."""
+
+    fluent_pos: tuple[_AtomGetter, ...]
+    fluent_neg: tuple[_AtomGetter, ...]
+    static_pos: tuple[_AtomGetter, ...]
+    static_neg: tuple[_AtomGetter, ...]
+    equalities: tuple[tuple[_ArgsGetter, bool], ...]
+    """(getter of both terms, whether they must be equal)"""
+    numeric: tuple[tuple[Comparison, _ArgsGetter], ...]
+    """(comparison, getter of its variables' values: with id(comparison), the cache key)"""
 
 
 def _no_args(values: tuple[str, ...]) -> tuple[str, ...]:
@@ -313,7 +328,7 @@ class Rule:
     plans: dict[int, tuple[list[_JoinStep], tuple[TypedName, ...]]] = field(default_factory=dict)
     allowed: dict[str, frozenset[str]] = field(default_factory=dict)
     """``type_checks`` as a mapping."""
-    fast_residual: tuple[_FastLiteral, ...] | None = None
+    fast_residual: _FastConj | None = None
     """``residual`` with argument getters over an instance's argument tuple (made on first use)."""
 
 
@@ -356,7 +371,7 @@ _StaticAdds = tuple[
 
 @dataclass(frozen=True, slots=True)
 class _FastEffect:
-    condition: tuple[tuple[_FastLiteral, ...], ...] | None
+    condition: tuple[_FastConj, ...] | None
     static_condition: tuple[tuple[tuple[int, str, _ArgsGetter, CompiledLiteral], ...], ...] | None
     """The condition when it only has static literals (decided without grounding it)."""
     parts: tuple[tuple[str, str, _ArgsGetter, str, Expression | None], ...]
@@ -1210,34 +1225,62 @@ class _Instantiator:
             tuple(dict.fromkeys(numeric)) if len(numeric) > 1 else tuple(numeric),
         )
 
-    def compile_fast(
-        self, literals: Sequence[CompiledLiteral], names: Sequence[str]
-    ) -> tuple[_FastLiteral, ...]:
-        """``literals`` with argument getters over an argument tuple ordered as ``names``."""
-        fast = []
+    def compile_fast(self, literals: Sequence[CompiledLiteral], names: Sequence[str]) -> _FastConj:
+        """``literals`` grouped by kind, with argument getters over an argument tuple
+        ordered as ``names``."""
+        groups: dict[int, list[_AtomGetter]] = {
+            _FLUENT_POS: [],
+            _FLUENT_NEG: [],
+            _STATIC_POS: [],
+            _STATIC_NEG: [],
+        }
+        equalities: list[tuple[_ArgsGetter, bool]] = []
+        numeric: list[tuple[Comparison, _ArgsGetter]] = []
         for kind, name, terms, cmp in literals:
             if kind in (_EQ, _NEQ):
-                getter = _args_getter((name, terms[0]), names)
+                equalities.append((_args_getter((name, terms[0]), names), kind == _EQ))
+            elif kind == _NUMERIC:
+                assert cmp is not None
+                numeric.append((cmp, _args_getter(self._variables(cmp), names)))
             else:
-                getter = _args_getter(terms, names)
-            cmp_getter = _args_getter(self._variables(cmp), names) if cmp is not None else _no_args
-            fast.append((kind, name, getter, cmp, cmp_getter))
-        return tuple(fast)
+                constant = None if any(is_variable(t) for t in terms) else (name, terms)
+                groups[kind].append((constant, name, _args_getter(terms, names)))
+        return _FastConj(
+            tuple(groups[_FLUENT_POS]),
+            tuple(groups[_FLUENT_NEG]),
+            tuple(groups[_STATIC_POS]),
+            tuple(groups[_STATIC_NEG]),
+            tuple(equalities),
+            tuple(numeric),
+        )
 
     def fast_conjunct(
-        self, fast: tuple[_FastLiteral, ...], args: tuple[str, ...], mapping: Mapping_
+        self, fast: _FastConj, args: tuple[str, ...], mapping: Mapping_
     ) -> _Conj | None:
-        """:meth:`conjunct` of compiled literals (see :meth:`compile_fast`), grounded from
+        """:meth:`conjunct` of compiled literals (see :meth:`compile_fast`), ground from
         an argument tuple (``mapping`` is the same binding, for comparisons not yet seen)."""
-        fact_ids = self.fact_ids
         static_atoms = self.ctx.static_atoms
+        for constant, name, getter in fast.static_pos:
+            if (constant or (name, getter(args))) not in static_atoms:
+                return None
+        for constant, name, getter in fast.static_neg:
+            if (constant or (name, getter(args))) in static_atoms:
+                return None
+        for getter, equal in fast.equalities:
+            left, right = getter(args)
+            if (left == right) != equal:
+                return None
+        fact_ids = self.fact_ids
         positive: list[int] = []
-        negative: list[int] = []
+        for constant, name, getter in fast.fluent_pos:
+            index = fact_ids.get(constant or (name, getter(args)))
+            if index is None:
+                return None
+            positive.append(index)
         numeric: list[NumericCondition] = []
-        cache = self._cache
-        for kind, name, getter, cmp, cmp_getter in fast:
-            if kind == _NUMERIC:
-                assert cmp is not None
+        if fast.numeric:
+            cache = self._cache
+            for cmp, cmp_getter in fast.numeric:
                 key = (id(cmp), cmp_getter(args))
                 outcome = cache.get(key)
                 if outcome is None:
@@ -1250,25 +1293,11 @@ class _Instantiator:
                     return None
                 if outcome is not True:
                     numeric.append(outcome)  # type: ignore[arg-type]
-            elif kind == _FLUENT_POS:
-                index = fact_ids.get((name, getter(args)))
-                if index is None:
-                    return None
-                positive.append(index)
-            elif kind == _FLUENT_NEG:
-                index = fact_ids.get((name, getter(args)))
-                if index is not None:
-                    negative.append(index)
-            elif kind == _STATIC_POS:
-                if (name, getter(args)) not in static_atoms:
-                    return None
-            elif kind == _STATIC_NEG:
-                if (name, getter(args)) in static_atoms:
-                    return None
-            else:
-                left, right = getter(args)
-                if (left == right) != (kind == _EQ):
-                    return None
+        negative: list[int] = []
+        for constant, name, getter in fast.fluent_neg:
+            index = fact_ids.get(constant or (name, getter(args)))
+            if index is not None:
+                negative.append(index)
         if negative and positive and not set(positive).isdisjoint(negative):
             return None
         return _Conj(

@@ -294,13 +294,18 @@ def _condition_test(expr: NumExpr, op: ConditionOperator) -> Callable[[Sequence[
 class NumericCondition:
     """``expr op 0``."""
 
-    __slots__ = ("_hash", "expr", "op", "test")
+    __slots__ = ("_hash", "equality", "expr", "op", "test")
 
     def __init__(self, expr: NumExpr, op: ConditionOperator) -> None:
         self.expr = expr
         self.op = op
         self.test: Callable[[Sequence[float]], bool] = _condition_test(expr, op)
         self._hash = hash((expr, op))  # computed once: conditions are hashed over and over
+        # (var, value) when this is values[var] == value (see equality_key)
+        self.equality: tuple[int, float] | None = None
+        if op == "==" and type(expr) is Linear and len(expr.terms) == 1:
+            var, weight = expr.terms[0]
+            self.equality = (var, -expr.constant / weight)
 
     def __eq__(self, other: object) -> bool:
         return (
@@ -321,11 +326,7 @@ class NumericCondition:
 
     def equality_key(self) -> tuple[int, float] | None:
         """``(var, value)`` when this is ``values[var] == value``, for indexing."""
-        expr = self.expr
-        if self.op != "==" or not isinstance(expr, Linear) or len(expr.terms) != 1:
-            return None
-        var, weight = expr.terms[0]
-        return var, -expr.constant / weight
+        return self.equality
 
 
 class NumericAssignment:
@@ -652,18 +653,13 @@ class SuccessorGenerator:
         usage: dict[int, int] = {}
         var_usage: dict[int, int] = {}
         keys_of: list[dict[int, float]] = []
-        # grounding shares one NumericCondition per distinct comparison among actions
-        equality_keys: dict[int, tuple[int, float] | None] = {}
         for action in actions:
-            for fact in action.precondition.positive:
+            precondition = action.precondition
+            for fact in precondition.positive:
                 usage[fact] = usage.get(fact, 0) + 1
             keys: dict[int, float] = {}
-            for condition in action.precondition.numeric:
-                ident = id(condition)
-                if ident in equality_keys:
-                    key = equality_keys[ident]
-                else:
-                    key = equality_keys[ident] = condition.equality_key()
+            for condition in precondition.numeric:
+                key = condition.equality
                 if key is not None and key[0] not in keys:
                     keys[key[0]] = key[1]
             for var in keys:
