@@ -55,6 +55,7 @@ from hriplan.planner.normalize import (
     AtomLiteral,
     Conjunct,
     EqualityLiteral,
+    FlatEffect,
     NumericLiteral,
     flatten_effect,
     to_dnf,
@@ -107,8 +108,14 @@ class _FastConj:
     static_neg: tuple[_AtomGetter, ...]
     equalities: tuple[tuple[_ArgsGetter, bool], ...]
     """(getter of both terms, whether they must be equal)"""
-    numeric: tuple[tuple[Comparison, _ArgsGetter], ...]
-    """(comparison, getter of its variables' values: with id(comparison), the cache key)"""
+    numeric: tuple[tuple[Comparison, _ArgsGetter, _FastComparison | None], ...]
+    """(comparison, getter of its variables' values: with id(comparison), the cache key;
+    its linear form over the argument tuple, None when not linear as written)"""
+
+
+_FastComparison = tuple[tuple[tuple[str, _ArgsGetter, float, bool], ...], float, str]
+"""``high - low op 0`` as (function, arguments getter, weight, fluent?) parts, a constant
+and the operator (``>=``, ``>`` or ``==``)."""
 
 
 def _no_args(values: tuple[str, ...]) -> tuple[str, ...]:
@@ -151,15 +158,9 @@ class LiftedContext:
         self.may_become_true = tuple(
             sorted(set(may_become_true), key=lambda a: (a.predicate, a.args))
         )
-        self.flat_effects = [flatten_effect(a.effect) for a in domain.actions]
-        fluent_preds: dict[str, None] = {}
-        fluent_functions: dict[str, None] = {}
-        for effects in self.flat_effects:
-            for flat in effects:
-                if isinstance(flat.effect, AtomEffect):
-                    fluent_preds[flat.effect.atom.predicate] = None
-                else:
-                    fluent_functions[flat.effect.fluent.function] = None
+        self.flat_effects, changed_predicates, changed_functions = _domain_effects(domain)
+        fluent_preds = dict.fromkeys(changed_predicates)
+        fluent_functions = dict.fromkeys(changed_functions)
         for atom in self.may_become_true:
             fluent_preds[atom.predicate] = None
         for name in fluent_predicates:
@@ -257,6 +258,35 @@ class LiftedContext:
         return False
 
 
+_EFFECTS: dict[int, tuple[Domain, list[list[FlatEffect]], tuple[str, ...], tuple[str, ...]]] = {}
+_EFFECTS_KEPT = 8
+
+
+def _domain_effects(
+    domain: Domain,
+) -> tuple[list[list[FlatEffect]], tuple[str, ...], tuple[str, ...]]:
+    """The flat effects of each action and the predicates and functions some effect
+    changes (remembered for the last few domain objects: replanning grounds the same
+    domain again and again)."""
+    cached = _EFFECTS.get(id(domain))
+    if cached is not None and cached[0] is domain:
+        return cached[1], cached[2], cached[3]
+    flat_effects = [flatten_effect(a.effect) for a in domain.actions]
+    predicates: dict[str, None] = {}
+    functions: dict[str, None] = {}
+    for effects in flat_effects:
+        for flat in effects:
+            if isinstance(flat.effect, AtomEffect):
+                predicates[flat.effect.atom.predicate] = None
+            else:
+                functions[flat.effect.fluent.function] = None
+    with _COMPILED_LOCK:
+        if len(_EFFECTS) >= _EFFECTS_KEPT:
+            _EFFECTS.pop(next(iter(_EFFECTS)))
+        _EFFECTS[id(domain)] = (domain, flat_effects, tuple(predicates), tuple(functions))
+    return flat_effects, tuple(predicates), tuple(functions)
+
+
 def evaluate_static(expr: Expression, mapping: Mapping_, values: dict[AtomKey, float]) -> float:
     """Value of a static expression (NaN when a fluent is undefined)."""
     if isinstance(expr, Number):
@@ -303,6 +333,8 @@ class _JoinStep:
     typed_binds: tuple[tuple[int, frozenset[str]], ...] = ()
     """Bound positions whose variable has a type narrower than ``object``: the objects
     allowed there (checked as soon as the variable is bound, not after the whole join)."""
+    static: bool = False
+    """A static predicate: its atoms are all known before the joins start."""
 
 
 @dataclass(slots=True)
@@ -433,6 +465,7 @@ def _plan_join(
                 tuple(checks),
                 tuple((pos, first[var]) for pos, var in checks),
                 tuple((pos, allowed[var]) for pos, var in binds if allowed and var in allowed),
+                static[best],
             )
         )
     free = tuple(v for v in variables if v.name not in bound)
@@ -460,6 +493,7 @@ class _Reachability:
         self.triggers: dict[str, list[tuple[Rule, int]]] = {}
         self.arming: dict[str, list[Rule]] = {}
         self.instances: dict[tuple[int, tuple[str, ...]], None] = {}
+        self.static_matches: dict[tuple[int, tuple[str, ...]], list[tuple[str, ...]]] = {}
         self.effects: list[list[_EffectTemplate]] = []
 
     # -- atoms and indexes
@@ -742,23 +776,18 @@ class _Reachability:
     ) -> None:
         step = steps[depth]
         key = tuple([binding.get(t, t) for t in step.key_terms])
-        matches = self.lookup(step.predicate, step.key_positions, key)
+        if step.static:  # its matches never change: filter them once per key
+            cache_key = (id(step), key)
+            matches = self.static_matches.get(cache_key)
+            if matches is None:
+                matches = self.static_matches[cache_key] = self._filtered(step, key)
+        else:
+            matches = self._filtered(step, key)
         if not matches:
             return
-        pairs = step.check_pairs
         binds = step.bind_positions
-        typed = step.typed_binds
         last = depth + 1 == len(steps)
         for args in matches:
-            if pairs and any(args[pos] != args[other] for pos, other in pairs):
-                continue
-            if typed:
-                if len(typed) == 1:
-                    pos, objects = typed[0]
-                    if args[pos] not in objects:
-                        continue
-                elif any(args[pos] not in objects for pos, objects in typed):
-                    continue
             if binds:
                 extended = binding.copy()
                 for pos, var in binds:
@@ -769,6 +798,21 @@ class _Reachability:
                 self._complete(rule, free, extended)
             else:
                 self._join_from(rule, steps, depth + 1, free, extended)
+
+    def _filtered(self, step: _JoinStep, key: tuple[str, ...]) -> list[tuple[str, ...]]:
+        """The atoms matching ``step`` under ``key`` that pass its repeated-variable and
+        type checks."""
+        matches = self.lookup(step.predicate, step.key_positions, key)
+        pairs = step.check_pairs
+        typed = step.typed_binds
+        if not matches or (not pairs and not typed):
+            return matches
+        return [
+            args
+            for args in matches
+            if not (pairs and any(args[pos] != args[other] for pos, other in pairs))
+            and not (typed and any(args[pos] not in objects for pos, objects in typed))
+        ]
 
     def join_bindings(
         self, steps: list[_JoinStep], free: tuple[TypedName, ...], binding: Mapping_
@@ -1148,6 +1192,35 @@ class _Instantiator:
                 constant += weight * value
         return weights, constant
 
+    def _linear_comparison(
+        self, linear: _FastComparison, args: tuple[str, ...]
+    ) -> NumericCondition | bool | object:
+        """:meth:`comparison` of a linear template over an argument tuple (``_UNDEFINED``
+        when a static fluent has no value)."""
+        parts, constant, op = linear
+        weights: dict[int, float] = {}
+        static_values = self.ctx.static_values
+        for function, getter, weight, fluent in parts:
+            key = (function, getter(args))
+            if fluent:
+                var = self.var(key)
+                weights[var] = weights.get(var, 0.0) + weight
+            else:
+                value = static_values.get(key)
+                if value is None:
+                    return _UNDEFINED
+                constant += weight * value
+        terms = tuple([(v, w) for v, w in weights.items() if w != 0.0])
+        if terms:
+            return NumericCondition(Linear(terms, constant), op)  # type: ignore[arg-type]
+        if math.isnan(constant):
+            return False
+        if op == ">=":
+            return constant >= 0
+        if op == ">":
+            return constant > 0
+        return constant == 0
+
     def comparison(self, cmp: Comparison, mapping: Mapping_) -> NumericCondition | bool:
         template, high, low, op = self._template(cmp)
         if template is not None:
@@ -1235,13 +1308,22 @@ class _Instantiator:
             _STATIC_NEG: [],
         }
         equalities: list[tuple[_ArgsGetter, bool]] = []
-        numeric: list[tuple[Comparison, _ArgsGetter]] = []
+        numeric: list[tuple[Comparison, _ArgsGetter, _FastComparison | None]] = []
+        fluent_functions = self.ctx.fluent_functions
         for kind, name, terms, cmp in literals:
             if kind in (_EQ, _NEQ):
                 equalities.append((_args_getter((name, terms[0]), names), kind == _EQ))
             elif kind == _NUMERIC:
                 assert cmp is not None
-                numeric.append((cmp, _args_getter(self._variables(cmp), names)))
+                template, _, _, op = self._template(cmp)
+                linear = None
+                if template is not None:
+                    parts = tuple(
+                        (function, _args_getter(args, names), weight, function in fluent_functions)
+                        for function, args, weight in template[0]
+                    )
+                    linear = (parts, template[1], op)
+                numeric.append((cmp, _args_getter(self._variables(cmp), names), linear))
             else:
                 constant = None if any(is_variable(t) for t in terms) else (name, terms)
                 groups[kind].append((constant, name, _args_getter(terms, names)))
@@ -1280,14 +1362,17 @@ class _Instantiator:
         numeric: list[NumericCondition] = []
         if fast.numeric:
             cache = self._cache
-            for cmp, cmp_getter in fast.numeric:
+            for cmp, cmp_getter, linear in fast.numeric:
                 key = (id(cmp), cmp_getter(args))
                 outcome = cache.get(key)
                 if outcome is None:
-                    try:
-                        outcome = self.comparison(cmp, mapping)
-                    except _Undefined:
-                        outcome = _UNDEFINED
+                    if linear is not None:
+                        outcome = self._linear_comparison(linear, args)
+                    else:
+                        try:
+                            outcome = self.comparison(cmp, mapping)
+                        except _Undefined:
+                            outcome = _UNDEFINED
                     cache[key] = outcome
                 if outcome is False or outcome is _UNDEFINED:
                     return None
