@@ -712,9 +712,7 @@ class _Reachability:
                 if binding is None:
                     continue
                 allowed = rule.allowed
-                if allowed and any(
-                    value not in allowed[var] for var, value in binding.items() if var in allowed
-                ):
+                if allowed and not _types_allowed(binding, allowed):
                     continue
                 self.join(rule, body_pos, binding)
 
@@ -734,6 +732,21 @@ class _Reachability:
             if part.kind == "add"
         )
         return conditions, parts
+
+    def static_disjunction(
+        self,
+        disjuncts: tuple[tuple[tuple[int, str, _ArgsGetter, CompiledLiteral], ...], ...],
+        args: tuple[str, ...],
+        binding: Mapping_,
+    ) -> bool:
+        """Whether some disjunct of static literals holds (see :meth:`static_true`)."""
+        for conj in disjuncts:
+            for literal in conj:
+                if not self.static_true(literal, args, binding):
+                    break
+            else:
+                return True
+        return False
 
     def static_true(
         self,
@@ -807,12 +820,18 @@ class _Reachability:
         typed = step.typed_binds
         if not matches or (not pairs and not typed):
             return matches
-        return [
-            args
-            for args in matches
-            if not (pairs and any(args[pos] != args[other] for pos, other in pairs))
-            and not (typed and any(args[pos] not in objects for pos, objects in typed))
-        ]
+        kept = []
+        for args in matches:
+            for pos, other in pairs:
+                if args[pos] != args[other]:
+                    break
+            else:
+                for pos, objects in typed:
+                    if args[pos] not in objects:
+                        break
+                else:
+                    kept.append(args)
+        return kept
 
     def join_bindings(
         self, steps: list[_JoinStep], free: tuple[TypedName, ...], binding: Mapping_
@@ -874,9 +893,7 @@ class _Reachability:
                 if adds is None:
                     adds = template.static_adds = self._static_adds(template, rule.action_index)
                 conditions, parts = adds
-                if conditions is None or any(
-                    all(self.static_true(lit, args, binding) for lit in conj) for conj in conditions
-                ):
+                if conditions is None or self.static_disjunction(conditions, args, binding):
                     for name, getter in parts:
                         self.add_atom((name, getter(args)))
                 continue
@@ -898,6 +915,14 @@ def _static_literal(
     if kind in (_EQ, _NEQ):
         return kind, name, _args_getter((name, terms[0]), names), literal
     return kind, name, _args_getter(terms, names), literal
+
+
+def _types_allowed(binding: Mapping_, allowed: dict[str, frozenset[str]]) -> bool:
+    for var, value in binding.items():
+        objects = allowed.get(var)
+        if objects is not None and value not in objects:
+            return False
+    return True
 
 
 def _unify(pattern: tuple[str, ...], args: tuple[str, ...]) -> Mapping_ | None:
@@ -1458,11 +1483,7 @@ class _Instantiator:
                     if fast.condition is None:
                         target: _Effect | None = unconditional
                     elif fast.static_condition is not None:
-                        static_true = self.reach.static_true
-                        if not any(
-                            all(static_true(lit, args, mapping) for lit in conj)
-                            for conj in fast.static_condition
-                        ):
+                        if not self.reach.static_disjunction(fast.static_condition, args, mapping):
                             continue
                         target = unconditional
                     else:

@@ -489,7 +489,10 @@ class GroundEffect:
         )
 
     def fires(self, state: State) -> bool:
-        return any(c.holds(state) for c in self.condition)
+        for conjunction in self.condition:  # noqa: SIM110 - no generator on the hot path
+            if conjunction.holds(state):
+                return True
+        return False
 
 
 class GroundAction:
@@ -831,7 +834,10 @@ class GroundTask:
         return steps, State(facts, tuple(values), running), False
 
     def is_goal(self, state: State) -> bool:
-        return any(c.holds(state) for c in self.goal)
+        for conjunction in self.goal:  # noqa: SIM110 - no generator on the hot path
+            if conjunction.holds(state):
+                return True
+        return False
 
     def applicable(self, state: State) -> list[int]:
         """Indices of the actions applicable in ``state``, ascending."""
