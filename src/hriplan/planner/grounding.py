@@ -89,7 +89,7 @@ CompiledLiteral = tuple[int, str, tuple[str, ...], Comparison | None]
 
 
 def _ground_args(args: tuple[str, ...], mapping: Mapping_) -> tuple[str, ...]:
-    return tuple([mapping.get(a, a) for a in args]) if args else ()
+    return tuple(map(mapping.get, args, args)) if args else ()
 
 
 _ArgsGetter = Callable[[tuple[str, ...]], tuple[str, ...]]
@@ -507,7 +507,7 @@ class _Reachability:
         per_pred = self.indexes.get(predicate)
         if per_pred:
             for positions, table in per_pred.items():
-                table.setdefault(tuple([args[p] for p in positions]), []).append(args)
+                table.setdefault(tuple(map(args.__getitem__, positions)), []).append(args)
 
     def lookup(
         self, predicate: str, positions: tuple[int, ...], key: tuple[str, ...]
@@ -519,7 +519,7 @@ class _Reachability:
         if table is None:
             table = {}
             for args in self.atoms_of.get(predicate, []):
-                table.setdefault(tuple([args[p] for p in positions]), []).append(args)
+                table.setdefault(tuple(map(args.__getitem__, positions)), []).append(args)
             per_pred[positions] = table
         return table.get(key, [])
 
@@ -788,7 +788,7 @@ class _Reachability:
         binding: Mapping_,
     ) -> None:
         step = steps[depth]
-        key = tuple([binding.get(t, t) for t in step.key_terms])
+        key = tuple(map(binding.get, step.key_terms, step.key_terms))
         if step.static:  # its matches never change: filter them once per key
             cache_key = (id(step), key)
             matches = self.static_matches.get(cache_key)
@@ -842,7 +842,7 @@ class _Reachability:
             extended_all = []
             checks = step.check_positions
             for current in partial:
-                key = tuple([current.get(t, t) for t in step.key_terms])
+                key = tuple(map(current.get, step.key_terms, step.key_terms))
                 for args in self.lookup(step.predicate, step.key_positions, key):
                     extended = dict(current)
                     for pos, var in step.bind_positions:
@@ -876,7 +876,7 @@ class _Reachability:
 
     def _instance(self, rule: Rule, binding: Mapping_) -> None:
         # types were checked where the join bound each variable
-        args = tuple([binding[v] for v in rule.variable_names])
+        args = tuple(map(binding.__getitem__, rule.variable_names))
         key = (rule.index, args)
         if key in self.instances:
             return
@@ -1096,7 +1096,8 @@ class _Instantiator:
     def _key(
         self, construct: Expression | Comparison, mapping: Mapping_
     ) -> tuple[int, tuple[str, ...]]:
-        return id(construct), tuple([mapping.get(n, n) for n in self._variables(construct)])
+        names = self._variables(construct)
+        return id(construct), tuple(map(mapping.get, names, names))
 
     def cached_expression(self, expr: Expression, mapping: Mapping_) -> NumExpr:
         key = self._key(expr, mapping)
@@ -1206,7 +1207,7 @@ class _Instantiator:
         fluent_functions = self.ctx.fluent_functions
         static_values = self.ctx.static_values
         for function, args, weight in parts:
-            key = (function, tuple([mapping.get(a, a) for a in args]) if args else ())
+            key = (function, tuple(map(mapping.get, args, args)) if args else ())
             if function in fluent_functions:
                 var = self.var(key)
                 weights[var] = weights.get(var, 0.0) + weight
@@ -1284,7 +1285,7 @@ class _Instantiator:
         try:
             for kind, name, args, cmp in literals:
                 if kind <= _FLUENT_NEG:
-                    key = (name, tuple([mapping.get(a, a) for a in args]) if args else ())
+                    key = (name, tuple(map(mapping.get, args, args)) if args else ())
                     if kind == _STATIC_POS:
                         if key not in static_atoms:
                             return None
@@ -1683,8 +1684,8 @@ def _finish(
         if identity_facts:
             return GroundConjunction(conj.positive, conj.negative, numeric_of(conj))
         return GroundConjunction(
-            tuple([fact_remap[f] for f in conj.positive]),
-            tuple([fact_remap[f] for f in conj.negative]),
+            tuple(map(fact_remap.__getitem__, conj.positive)),
+            tuple(map(fact_remap.__getitem__, conj.negative)),
             numeric_of(conj),
         )
 
