@@ -4,15 +4,22 @@
 
 For each shipped task: the median wall time of (a) ground + search on the problem the task
 compiler builds directly, and (b) parse of the problem's PDDL text + ground + search (the
-general domain's parse is cached across calls, as it is in a running system). Prints the
-ratio against Metric-FF's planning time in the paper (Table 4, another machine) and the
-bar of issue 2. Never asserts timings.
+general domain's parse is cached across calls, as it is in a running system), and (c) the
+first call in a fresh process (median over ``--fresh`` processes): parse of the domain and
+the problem text + ground + search, with nothing cached yet, as ``hriplan plan`` runs it
+(the interpreter's start and imports excluded). Prints the ratio of (b) against
+Metric-FF's planning time in the paper (Table 4, another machine) and the bar of issue 2.
+Never asserts timings.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
+import subprocess
+import sys
+import tempfile
 import time
 from collections.abc import Callable
 from functools import partial
@@ -52,12 +59,46 @@ def plan_text(domain_text: str, problem_text: str) -> object:
     return BuiltinPlanner().solve(domain, parse_problem(problem_text, domain), timeout=30)
 
 
+_FRESH = """
+import json, sys, time
+from hriplan.pddl.parser import parse_domain, parse_problem
+from hriplan.planner.builtin import BuiltinPlanner
+domain_text = open(sys.argv[1], encoding="utf-8").read()
+problem_text = open(sys.argv[2], encoding="utf-8").read()
+started = time.perf_counter()
+domain = parse_domain(domain_text)
+result = BuiltinPlanner().solve(domain, parse_problem(problem_text, domain))
+print(json.dumps({"seconds": time.perf_counter() - started, "status": result.status.value}))
+"""
+
+
+def fresh_ms(domain_text: str, problem_text: str, processes: int) -> float:
+    """Median first-call time (ms) in ``processes`` fresh interpreters."""
+    with tempfile.TemporaryDirectory() as folder:
+        domain_file, problem_file = f"{folder}/domain.pddl", f"{folder}/problem.pddl"
+        with open(domain_file, "w", encoding="utf-8") as handle:
+            handle.write(domain_text)
+        with open(problem_file, "w", encoding="utf-8") as handle:
+            handle.write(problem_text)
+        times = []
+        for _ in range(processes):
+            run = subprocess.run(
+                [sys.executable, "-c", _FRESH, domain_file, problem_file],
+                capture_output=True, text=True, check=True,
+            )
+            times.append(json.loads(run.stdout.splitlines()[-1])["seconds"])
+    return statistics.median(times) * 1000
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=15)
-    repeats = parser.parse_args().repeats
-    print("| task | plan | ground+search | parse+ground+search | bar | Metric-FF (paper) | ratio |")
-    print("|---|---|---|---|---|---|---|")
+    parser.add_argument("--fresh", type=int, default=5, help="fresh processes per task")
+    arguments = parser.parse_args()
+    repeats = arguments.repeats
+    print("| task | plan | ground+search | parse+ground+search | first call, fresh process"
+          " | bar | Metric-FF (paper) | ratio |")
+    print("|---|---|---|---|---|---|---|---|")
     for name, (metric_ff, bar) in REFERENCE.items():
         compiled = compile_task(name)
         domain_text = write_domain(compiled.domain)
@@ -68,12 +109,13 @@ def main() -> None:
 
         direct_ms = median_ms(partial(plan_compiled, compiled.domain, compiled.problem), repeats)
         text_ms = median_ms(partial(plan_text, domain_text, problem_text), repeats)
+        cold_ms = fresh_ms(domain_text, problem_text, arguments.fresh)
         reference = f"{metric_ff * 1000:.0f} ms" if metric_ff else "–"
         ratio = f"{metric_ff * 1000 / text_ms:.1f}x" if metric_ff else "–"
         bar_text = f"{bar * 1000:.0f} ms" if bar else "–"
         print(
             f"| {name} | {len(result.plan)}{'' if valid else ' INVALID'} | {direct_ms:.1f} ms"
-            f" | {text_ms:.1f} ms | {bar_text} | {reference} | {ratio} |"
+            f" | {text_ms:.1f} ms | {cold_ms:.1f} ms | {bar_text} | {reference} | {ratio} |"
         )
 
 
