@@ -653,21 +653,22 @@ class SuccessorGenerator:
 
     def __init__(self, actions: Sequence[GroundAction]) -> None:
         self._actions = actions
-        usage: dict[int, int] = {}
         var_usage: dict[int, int] = {}
         keys_of: list[dict[int, float]] = []
         for action in actions:
-            precondition = action.precondition
-            for fact in precondition.positive:
-                usage[fact] = usage.get(fact, 0) + 1
             keys: dict[int, float] = {}
-            for condition in precondition.numeric:
+            for condition in action.precondition.numeric:
                 key = condition.equality
                 if key is not None and key[0] not in keys:
                     keys[key[0]] = key[1]
             for var in keys:
                 var_usage[var] = var_usage.get(var, 0) + 1
             keys_of.append(keys)
+        usage: dict[int, int] = {}  # positive facts of the actions filed by fact
+        for index, action in enumerate(actions):
+            if not keys_of[index]:
+                for fact in action.precondition.positive:
+                    usage[fact] = usage.get(fact, 0) + 1
         by_values: dict[tuple[int, ...], dict[tuple[float, ...], list[int]]] = {}
         by_fact: dict[int, list[int]] = {}
         untriggered: list[int] = []
