@@ -1771,8 +1771,6 @@ def _finish(
             [var_keys[i] for i in range(len(var_keys)) if var_remap[i] < 0]
         ),
         static_value_keys=ctx.static_values,
-        fact_ids={atom: i for i, atom in enumerate(facts)},
-        variable_ids={ref: i for i, ref in enumerate(fluents)},
         successors=SuccessorGenerator(action_tuple),
     )
 

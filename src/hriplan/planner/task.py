@@ -745,12 +745,22 @@ class GroundTask:
     irrelevant_fluent_keys: frozenset[AtomKey] = frozenset()
     static_value_keys: Mapping[AtomKey, float] = field(default_factory=dict, compare=False)
     """Values of the numeric fluents no action changes (folded into constants)."""
-    fact_ids: Mapping[Atom, int] = field(default_factory=dict, compare=False, repr=False)
-    variable_ids: Mapping[FluentRef, int] = field(default_factory=dict, compare=False, repr=False)
     successors: SuccessorGenerator | None = field(default=None, compare=False, repr=False)
     cache: dict[str, object] = field(default_factory=dict, compare=False, repr=False)
     """Per-task structures built on demand (the heuristic's tables); shared by
     :meth:`with_initial_state` copies, since they do not depend on the initial state."""
+
+    @property
+    def fact_ids(self) -> Mapping[Atom, int]:
+        """Fact id of each fluent atom (made on first use: search does not need it)."""
+        return self._cached("fact_ids", lambda: {atom: i for i, atom in enumerate(self.facts)})
+
+    @property
+    def variable_ids(self) -> Mapping[FluentRef, int]:
+        """Slot of each numeric variable (made on first use)."""
+        return self._cached(
+            "variable_ids", lambda: {ref: i for i, ref in enumerate(self.variables)}
+        )
 
     @property
     def static_atoms(self) -> frozenset[Atom]:
