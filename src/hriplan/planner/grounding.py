@@ -1637,18 +1637,21 @@ def _finish(
     relevant_vars: set[int] = set()
     for cond in conditions.values():
         relevant_vars.update(cond.expr.variables())
-    numeric_effects = [
-        (assignment.var, assignment.expr)
-        for effects in noted_effects.values()
-        for eff in effects
-        for assignment in eff.numeric
-    ]
-    changed = True
+    # the assignments whose value reads variables (most assign or add constants)
+    reading: list[tuple[int, tuple[int, ...]]] = []
+    for effects in noted_effects.values():
+        for eff in effects:
+            for assignment in eff.numeric:
+                if type(assignment.expr) is not Const:
+                    read = assignment.expr.variables()
+                    if read:
+                        reading.append((assignment.var, read))
+    changed = bool(reading)
     while changed:
         changed = False
-        for var, expr in numeric_effects:
+        for var, used_vars in reading:
             if var in relevant_vars:
-                for used in expr.variables():
+                for used in used_vars:
                     if used not in relevant_vars:
                         relevant_vars.add(used)
                         changed = True
