@@ -53,6 +53,24 @@ from pathlib import Path
 from typing import NoReturn, TypeVar
 
 from hriplan.errors import PddlError, PddlSemanticError, PddlSyntaxError, UnsupportedFeatureError
+from hriplan.pddl._fastpath import fast_domain, fast_problem
+from hriplan.pddl._syntax import (
+    _ACTION_KEYS,
+    _ARITHMETIC,
+    _ASSIGNS,
+    _COMPARISONS,
+    _CONNECTIVES,
+    _DOMAIN_SECTIONS,
+    _NUMBER_RE,
+    _PROBLEM_SECTIONS,
+    _PROBLEM_UNSUPPORTED,
+    _REQUIREMENT_FEATURES,
+    _TOP_SECTIONS,
+    _UNSUPPORTED_SECTIONS,
+    MAX_DEPTH,
+    TOTAL_COST,
+    TOTAL_TIME,
+)
 from hriplan.pddl.diagnostics import PddlWarning
 from hriplan.pddl.model import (
     NUMBER_TYPE,
@@ -106,76 +124,6 @@ __all__ = ["load_domain", "load_problem", "parse_domain", "parse_problem"]
 # before). Used only to find a token's column again; the reader itself splits
 # lines with str methods, which is several times faster.
 _TOKEN_RE = re.compile(r"[()]|[^\s()]+")
-_NUMBER_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-
-TOTAL_TIME = "total-time"
-TOTAL_COST = "total-cost"
-# Deeper nesting is refused so that the recursive builder (and every later
-# recursive walk of the model) stays far from Python's recursion limit.
-MAX_DEPTH = 200
-
-_DOMAIN_SECTIONS = (
-    ":requirements",
-    ":types",
-    ":constants",
-    ":predicates",
-    ":functions",
-    ":action",
-)
-_UNSUPPORTED_SECTIONS = {
-    ":durative-action": "durative actions (PDDL 2.1 level 3)",
-    ":derived": "derived predicates (PDDL 2.2)",
-    ":constraints": "state-trajectory constraints (PDDL 3)",
-    ":process": "processes (PDDL+)",
-    ":event": "events (PDDL+)",
-}
-_PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal", ":metric")
-_PROBLEM_UNSUPPORTED = {":constraints": "state-trajectory constraints (PDDL 3)"}
-# Section keywords that can only open a list directly under (define …).
-_TOP_SECTIONS = frozenset(
-    (*_DOMAIN_SECTIONS, *_UNSUPPORTED_SECTIONS, *_PROBLEM_SECTIONS, ":objects", ":init")
-)
-_ACTION_KEYS = (":parameters", ":precondition", ":effect")
-
-_COMPARISONS: frozenset[str] = frozenset(("<", "<=", "=", ">=", ">"))
-_ARITHMETIC: frozenset[str] = frozenset(("+", "-", "*", "/"))
-_ASSIGNS: frozenset[str] = frozenset(("assign", "increase", "decrease", "scale-up", "scale-down"))
-_CONNECTIVES = frozenset(("and", "or", "not", "imply", "exists", "forall", "when"))
-
-# What each requirement switches on; composite requirements name several.
-_REQUIREMENT_FEATURES: dict[str, tuple[str, ...]] = {
-    ":strips": (),
-    ":typing": (":typing",),
-    ":negative-preconditions": (":negative-preconditions",),
-    ":disjunctive-preconditions": (":disjunctive-preconditions",),
-    ":equality": (":equality",),
-    ":existential-preconditions": (":existential-preconditions",),
-    ":universal-preconditions": (":universal-preconditions",),
-    ":quantified-preconditions": (":existential-preconditions", ":universal-preconditions"),
-    ":conditional-effects": (":conditional-effects",),
-    ":numeric-fluents": (":numeric-fluents",),
-    ":fluents": (":numeric-fluents",),
-    ":action-costs": (":action-costs",),
-    ":adl": (
-        ":typing",
-        ":negative-preconditions",
-        ":disjunctive-preconditions",
-        ":equality",
-        ":existential-preconditions",
-        ":universal-preconditions",
-        ":conditional-effects",
-    ),
-    # Accepted so that files declaring them load; the constructs they enable
-    # are rejected where they appear.
-    ":durative-actions": (),
-    ":duration-inequalities": (),
-    ":continuous-effects": (),
-    ":derived-predicates": (),
-    ":timed-initial-literals": (),
-    ":preferences": (),
-    ":constraints": (),
-    ":object-fluents": (),
-}
 
 
 # ---------------------------------------------------------------------- reader
@@ -1510,6 +1458,24 @@ def _parse_unpaused(src: _Source, kind: str, build: Callable[[_Source, _List, st
     return build(src, root, name)
 
 
+def _fast(build: Callable[..., _T], *args: object) -> _T | None:
+    """The optimistic fast path's model, or None to parse with the checked reader.
+
+    The fast path raises :class:`Fallback` for anything the checked reader would
+    report (or that is merely unusual); any other exception there is treated the
+    same way, so that only the checked reader ever reports on a file.
+    """
+    collecting = gc.isenabled()
+    gc.disable()  # as in _parse
+    try:
+        return build(*args)
+    except Exception:  # Fallback, or a surprise: the checked reader decides
+        return None
+    finally:
+        if collecting:
+            gc.enable()
+
+
 _DOMAIN_CACHE: OrderedDict[tuple[str, str | None], Domain] = OrderedDict()
 _DOMAIN_CACHE_KEPT = 8
 _DOMAIN_CACHE_LOCK = threading.Lock()
@@ -1528,6 +1494,13 @@ def parse_domain(text: str, file: str | None = None) -> Domain:
         if cached is not None:
             _DOMAIN_CACHE.move_to_end(key)
             return cached
+    domain = _fast(fast_domain, text, file)
+    if domain is not None:
+        with _DOMAIN_CACHE_LOCK:
+            _DOMAIN_CACHE[key] = domain
+            while len(_DOMAIN_CACHE) > _DOMAIN_CACHE_KEPT:
+                _DOMAIN_CACHE.popitem(last=False)
+        return domain
     src = _Source(text, file)
     domain = _parse(
         text, file, "domain", lambda s, root, name: _DomainBuilder(s).build(root, name), src
@@ -1542,6 +1515,10 @@ def parse_domain(text: str, file: str | None = None) -> Domain:
 
 def parse_problem(text: str, domain: Domain | None = None, file: str | None = None) -> Problem:
     """Parse a problem's text, checked against ``domain`` when one is given."""
+    if domain is not None:
+        problem = _fast(fast_problem, text, domain, file)
+        if problem is not None:
+            return problem
     return _parse(
         text,
         file,
