@@ -18,10 +18,10 @@ import math
 import re
 import threading
 from collections import OrderedDict, deque
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import fields
-from itertools import accumulate, compress, repeat
-from operator import eq, itemgetter, not_, sub
+from itertools import compress, repeat
+from operator import eq, itemgetter, not_
 from typing import Any, NoReturn, TypeAlias, TypeVar
 
 from hriplan.pddl._syntax import (
@@ -199,6 +199,67 @@ def _integer_costs(requirements: Sequence[str]) -> bool:
     return ":action-costs" in enabled and ":numeric-fluents" not in enabled
 
 
+def _maker(cls: type) -> Callable[..., Any]:
+    """A constructor for the frozen slotted dataclass ``cls`` taking every field.
+
+    It builds the same object as ``cls(...)`` with all fields given, setting the
+    slots directly instead of going through the generated ``__init__`` (whose
+    ``object.__setattr__`` per field is most of the cost of a small object).
+    """
+    new = object.__new__
+    setters = [getattr(cls, f.name).__set__ for f in fields(cls)]
+    if len(setters) == 1:
+        (set0,) = setters
+
+        def make1(a: object) -> object:
+            instance: object = new(cls)
+            set0(instance, a)
+            return instance
+
+        return make1
+    if len(setters) == 2:
+        set0, set1 = setters
+
+        def make2(a: object, b: object) -> object:
+            instance: object = new(cls)
+            set0(instance, a)
+            set1(instance, b)
+            return instance
+
+        return make2
+    set0, set1, set2 = setters
+
+    def make3(a: object, b: object, c: object) -> object:
+        instance: object = new(cls)
+        set0(instance, a)
+        set1(instance, b)
+        set2(instance, c)
+        return instance
+
+    return make3
+
+
+_new_typed_name: Callable[..., TypedName] = _maker(TypedName)
+_new_number: Callable[..., Number] = _maker(Number)
+_new_binary_op: Callable[..., BinaryOp] = _maker(BinaryOp)
+_new_negate: Callable[..., Negate] = _maker(Negate)
+_new_fluent_ref: Callable[..., FluentRef] = _maker(FluentRef)
+_new_atom: Callable[..., Atom] = _maker(Atom)
+_new_and: Callable[..., And] = _maker(And)
+_new_not: Callable[..., Not] = _maker(Not)
+_new_or: Callable[..., Or] = _maker(Or)
+_new_imply: Callable[..., Imply] = _maker(Imply)
+_new_exists: Callable[..., Exists] = _maker(Exists)
+_new_forall: Callable[..., Forall] = _maker(Forall)
+_new_equals: Callable[..., Equals] = _maker(Equals)
+_new_comparison: Callable[..., Comparison] = _maker(Comparison)
+_new_atom_effect: Callable[..., AtomEffect] = _maker(AtomEffect)
+_new_numeric_effect: Callable[..., NumericEffect] = _maker(NumericEffect)
+_new_conditional_effect: Callable[..., ConditionalEffect] = _maker(ConditionalEffect)
+_new_forall_effect: Callable[..., ForallEffect] = _maker(ForallEffect)
+_new_and_effect: Callable[..., AndEffect] = _maker(AndEffect)
+
+
 class _Builder:
     """Conditions, effects and expressions over the plain tree (shared by both kinds)."""
 
@@ -272,7 +333,7 @@ class _Builder:
             if name in seen:
                 _fallback()
             seen.add(name)
-            declared.append(TypedName(name, types))
+            declared.append(_new_typed_name(name, types))
             inner[name] = types
         return tuple(declared), inner
 
@@ -320,7 +381,7 @@ class _Builder:
             value = float(node)
             if not math.isfinite(value):
                 _fallback()
-            return Number(value)
+            return _new_number(value)
         if not node or type(node[0]) is not str:
             _fallback()
         head = node[0]
@@ -328,9 +389,9 @@ class _Builder:
             operands = [self.expression(item, scope) for item in node[1:]]
             self.use(":numeric-fluents")
             if len(operands) == 2:
-                return BinaryOp(head, operands[0], operands[1])  # type: ignore[arg-type]
+                return _new_binary_op(head, operands[0], operands[1])
             if len(operands) == 1 and head == "-":
-                return Negate(operands[0])
+                return _new_negate(operands[0])
             _fallback()
         return self.fluent(node, scope)
 
@@ -342,7 +403,7 @@ class _Builder:
         if parameters is None or name == TOTAL_TIME:
             _fallback()
         self.use(":action-costs" if name == TOTAL_COST else ":numeric-fluents")
-        return FluentRef(name, self.arguments(node, parameters, scope))
+        return _new_fluent_ref(name, self.arguments(node, parameters, scope))
 
     # -- conditions and effects ------------------------------------------------
 
@@ -356,23 +417,23 @@ class _Builder:
             _fallback()
         parameters = self.predicates.get(head)  # never a connective (see _RESERVED)
         if parameters is not None:
-            return Atom(head, self.arguments(node, parameters, scope))
+            return _new_atom(head, self.arguments(node, parameters, scope))
         count = len(node) - 1
         if head == "and":
-            return And(tuple([self.condition(item, scope) for item in node[1:]]))
+            return _new_and(tuple([self.condition(item, scope) for item in node[1:]]))
         if head == "not":
             if count != 1:
                 _fallback()
             self.use(":negative-preconditions")
-            return Not(self.condition(node[1], scope))
+            return _new_not(self.condition(node[1], scope))
         if head == "or":
             self.use(":disjunctive-preconditions")
-            return Or(tuple([self.condition(item, scope) for item in node[1:]]))
+            return _new_or(tuple([self.condition(item, scope) for item in node[1:]]))
         if head == "imply":
             if count != 2:
                 _fallback()
             self.use(":disjunctive-preconditions")
-            return Imply(self.condition(node[1], scope), self.condition(node[2], scope))
+            return _new_imply(self.condition(node[1], scope), self.condition(node[2], scope))
         if head == "exists" or head == "forall":
             if count != 2:
                 _fallback()
@@ -381,17 +442,21 @@ class _Builder:
             )
             variables, inner = self.variables(node[1], scope)
             body = self.condition(node[2], inner)
-            return Exists(variables, body) if head == "exists" else Forall(variables, body)
+            return (
+                _new_exists(variables, body) if head == "exists" else _new_forall(variables, body)
+            )
         if head in _COMPARISONS:
             if count != 2:
                 _fallback()
             left, right = node[1], node[2]
             if head == "=" and self.is_term(left) and self.is_term(right):
                 self.use(":equality")
-                return Equals(self.term(left, scope), self.term(right, scope))
+                return _new_equals(self.term(left, scope), self.term(right, scope))
             self.use(":numeric-fluents")
             operator: Any = head  # one of _COMPARISONS
-            return Comparison(operator, self.expression(left, scope), self.expression(right, scope))
+            return _new_comparison(
+                operator, self.expression(left, scope), self.expression(right, scope)
+            )
         _fallback()
 
     def is_term(self, node: _Node) -> bool:
@@ -407,16 +472,18 @@ class _Builder:
             _fallback()
         parameters = self.predicates.get(head)  # never a connective (see _RESERVED)
         if parameters is not None:
-            return AtomEffect(Atom(head, self.arguments(node, parameters, scope)))
+            return _new_atom_effect(_new_atom(head, self.arguments(node, parameters, scope)), True)
         count = len(node) - 1
         if head == "and":
-            return AndEffect(tuple([self.effect(item, scope) for item in node[1:]]))
+            return _new_and_effect(tuple([self.effect(item, scope) for item in node[1:]]))
         if head == "not":
             if count != 1:
                 _fallback()
             inner = node[1]
             predicate, parameters = self.atom(inner)
-            return AtomEffect(Atom(predicate, self.arguments(inner, parameters, scope)), False)
+            return _new_atom_effect(
+                _new_atom(predicate, self.arguments(inner, parameters, scope)), False
+            )
         if head in _ASSIGNS:
             if count != 2:
                 _fallback()
@@ -429,18 +496,20 @@ class _Builder:
                 and not value.lstrip("+").isdigit()
             ):
                 _fallback()
-            return NumericEffect(head, fluent, self.expression(value, scope))  # type: ignore[arg-type]
+            return _new_numeric_effect(head, fluent, self.expression(value, scope))
         if head == "when":
             if count != 2:
                 _fallback()
             self.use(":conditional-effects")
-            return ConditionalEffect(self.condition(node[1], scope), self.effect(node[2], scope))
+            return _new_conditional_effect(
+                self.condition(node[1], scope), self.effect(node[2], scope)
+            )
         if head == "forall":
             if count != 2:
                 _fallback()
             self.use(":conditional-effects")
             variables, inner_scope = self.variables(node[1], scope)
-            return ForallEffect(variables, self.effect(node[2], inner_scope))
+            return _new_forall_effect(variables, self.effect(node[2], inner_scope))
         _fallback()
 
 
@@ -478,7 +547,7 @@ def fast_domain(text: str, file: str | None) -> Domain:
             if constant in builder.objects:
                 _fallback()
             builder.objects[constant] = constant_types
-            constants.append(TypedName(constant, constant_types))
+            constants.append(_new_typed_name(constant, constant_types))
     predicates = _declarations(builder, single.get(":predicates"), functions=False)
     functions = _declarations(builder, single.get(":functions"), functions=True)
     locations = _action_locations(stripped, file)
@@ -636,7 +705,15 @@ def _action(builder: _Builder, node: list[_Node], location: SourceLocation) -> A
 class _DomainFacts:
     """What problems of one domain look up again and again (kept across calls)."""
 
-    __slots__ = ("constants", "domain", "functions", "hierarchy", "integer_costs", "predicates")
+    __slots__ = (
+        "constants",
+        "constants_by_types",
+        "domain",
+        "functions",
+        "hierarchy",
+        "integer_costs",
+        "predicates",
+    )
 
     def __init__(self, domain: Domain) -> None:
         self.domain = domain
@@ -644,6 +721,9 @@ class _DomainFacts:
         self.predicates = {p.name: p.parameters for p in domain.predicates if _clean(p.name)}
         self.functions = {f.name: f.parameters for f in domain.functions if _clean(f.name)}
         self.constants = {c.name: c.types for c in domain.constants}
+        self.constants_by_types: dict[tuple[str, ...], list[str]] = {}
+        for constant in domain.constants:
+            self.constants_by_types.setdefault(constant.types, []).append(constant.name)
         self.integer_costs = _integer_costs(domain.requirements)
 
 
@@ -689,27 +769,24 @@ def fast_problem(text: str, domain: Domain, file: str | None) -> Problem:
     builder.predicates = facts.predicates
     builder.functions = facts.functions
     builder.integer_costs = facts.integer_costs
-    objects = builder.objects = dict(facts.constants)
+    builder.objects = dict(facts.constants)
     domain_node = single.get(":domain")
     if domain_node is None or len(domain_node) != 2 or _name(domain_node[1]) != domain.name:
         _fallback()
     requirements: tuple[str, ...] = ()
     if ":requirements" in single:
         requirements = _requirements(single[":requirements"])
+    by_types = {types: list(names) for types, names in facts.constants_by_types.items()}
     declared: list[TypedName] = []
     if ":objects" in single:
-        for object_name, object_types in builder.typed(single[":objects"][1:], False):
-            if object_name in objects:
-                _fallback()  # twice, or a constant again
-            objects[object_name] = object_types
-            declared.append(TypedName(object_name, object_types))
+        declared = _objects(builder, single[":objects"][1:], by_types)
     init_node = single.get(":init")
     if split is not None:
         if init_node != [":init"]:
             _fallback()  # the '(:init' found was not the section
-        atoms, numeric = _init(builder, split[1])
+        atoms, numeric = _init(builder, split[1], by_types)
     elif init_node is not None:
-        atoms, numeric = _init(builder, _tree_columns(init_node))
+        atoms, numeric = _init(builder, _tree_columns(init_node), by_types)
     else:
         atoms, numeric = (), ()
     goal_node = single.get(":goal")
@@ -760,58 +837,92 @@ def _split_init(stripped: str) -> tuple[str, _Columns] | None:
 
     Only for the common layout of one fact per line, ``(p a b)`` or ``(= (f a) 5)``,
     with the closing ``)`` of the section first on its line; None otherwise (the
-    tree then has the facts). String methods mapped over the lines do the work.
+    tree then has the facts). One regex reads all the lines.
     """
     start = stripped.find("(:init")
     after = start + len("(:init")
     if start < 0 or stripped[after : after + 1] not in (" ", "\t", "\r", "\n"):
         return None
-    lines = stripped[after:].split("\n")
-    depth = list(
-        accumulate(map(sub, map(str.count, lines, repeat("(")), map(str.count, lines, repeat(")"))))
-    )
-    if -1 not in depth:
+    end = _INIT_END_RE.search(stripped, after)
+    if end is None:
         return None
-    end = depth.index(-1)
-    closing = lines[end]
-    if any(depth[:end]) or closing.lstrip()[:1] != ")":
+    lines = _FACT_LINE_RE.findall(stripped, after, end.start())
+    if any(map(_JUNK, lines)):
         return None
-    facts = list(filter(None, map(str.strip, lines[:end])))
-    if not all(map(str.startswith, facts, repeat("("))) or not all(
-        map(str.endswith, facts, repeat(")"))
-    ):
-        return None
-    numeric_mask = list(map(str.startswith, facts, repeat("(=")))
-    atom_lines = list(compress(facts, map(not_, numeric_mask)))
-    numeric_lines = list(compress(facts, numeric_mask))
-    # one '(' (balanced lines: one ')'), or '(= (f a) 5)' with two
-    if set(map(str.count, atom_lines, repeat("("))) - {1} or set(
-        map(str.count, numeric_lines, repeat("("))
-    ) - {2}:
-        return None
-    keys = list(map(tuple, map(str.split, map(_INNER, atom_lines))))
-    parts = list(map(str.partition, map(_AFTER_EQUALS, numeric_lines), repeat(")")))
-    targets = list(map(str.strip, map(_FIRST, parts)))
-    values = list(map(str.split, map(_THIRD, parts)))
-    if not all(map(str.startswith, targets, repeat("("))) or set(map(len, values)) - {1}:
-        return None
-    fluent_keys = list(map(tuple, map(str.split, map(_REST, targets))))
-    close = after + sum(map(len, lines[:end])) + end + closing.index(")")
-    rest = stripped[:start] + "(:init)" + stripped[close + 1 :]
-    return rest, (keys, fluent_keys, list(map(_FIRST, values)))
+    atoms = list(filter(None, map(_ATOM, lines)))
+    fluents = list(filter(None, map(_FLUENT, lines)))
+    texts = list(filter(None, map(_VALUE, lines)))
+    if len(atoms) + len(fluents) != len(lines) or len(texts) != len(fluents):
+        return None  # an empty (p) or (= () 5): the tree decides
+    rest = stripped[:start] + "(:init)" + stripped[end.end() :]
+    keys = list(map(tuple, map(str.split, atoms)))
+    return rest, (keys, list(map(tuple, map(str.split, fluents))), texts)
 
 
-def _init(builder: _Builder, columns: _Columns) -> tuple[tuple[Atom, ...], tuple[NumericInit, ...]]:
+# The lines of a one-fact-per-line :init up to the line that starts with ')'.
+_INIT_END_RE = re.compile(r"\n[ \t]*\)")
+_FACT_LINE_RE = re.compile(
+    r"^\s*(?:"
+    r"\(=[ \t]*\(([^()\n]*)\)[ \t]*([^\s()]+)[ \t]*\)"  # (= (f a) 5): fluent, value
+    r"|\([ \t]*([^()=\s][^()\n]*)\)"  # (p a b): atom
+    r"|(\S.*)"  # anything else
+    r")[ \t\r]*$",
+    re.MULTILINE,
+)
+_FLUENT = itemgetter(0)
+_VALUE = itemgetter(1)
+_ATOM = itemgetter(2)
+_JUNK = itemgetter(3)
+
+
+def _objects(
+    builder: _Builder, items: list[_Node], by_types: dict[tuple[str, ...], list[str]]
+) -> list[TypedName]:
+    """``a b - t c …`` of ``(:objects …)``, added to ``builder.objects`` and ``by_types``."""
+    names: list[str] = []
+    types_column: list[tuple[str, ...]] = []
+    start = 0
+    count = len(items)
+    while start < count:
+        try:
+            dash = items.index("-", start)
+        except ValueError:
+            dash = count
+        group = items[start:dash]
+        types: tuple[str, ...] = _OBJECT_TYPES
+        if dash < count:
+            if not group or dash + 1 >= count:
+                _fallback()
+            types = builder.type_ref(items[dash + 1])
+        names += group
+        types_column += repeat(types, len(group))
+        by_types.setdefault(types, []).extend(group)
+        start = dash + 2
+    if not _all_strs(names) or any(map(str.startswith, names, repeat(("?", ":", "-")))):
+        _fallback()  # a list, a variable, a keyword, '-object' (warns) or '-1'
+    if set(map(_FIRST, names)) & _NUMBER_START and any(map(_is_number, names)):
+        _fallback()
+    objects = builder.objects
+    if len(set(names)) != len(names) or not objects.keys().isdisjoint(names):
+        _fallback()  # declared twice, or a constant again
+    objects.update(zip(names, types_column, strict=True))
+    return _make(TypedName, names, types_column)
+
+
+def _init(
+    builder: _Builder, columns: _Columns, by_types: dict[tuple[str, ...], list[str]]
+) -> tuple[tuple[Atom, ...], tuple[NumericInit, ...]]:
     """The initial facts, checked column by column (the loops run in C)."""
     keys, fluent_keys, texts = columns
-    slots = _Slots(builder)
+    slots = _Slots(by_types, builder.hierarchy)
     # atoms: (p a b) with p a predicate and a, b objects that fit its slots
     if len(set(keys)) != len(keys):
         _fallback()  # a fact listed twice warns (a nested list fails the hashing)
     _check_columns(keys, slots, builder.predicates)
     atoms = _make(Atom, list(map(_FIRST, keys)), list(map(_REST, keys)))
     # numeric: (= (f a b) 5) with a plain number (an integer under :action-costs)
-    if not all(map(_NUMBER_RE.fullmatch, texts)):
+    # (isdecimal and the regex's \d are both Unicode category Nd)
+    if not all(map(str.isdecimal, texts)) and not all(map(_NUMBER_RE.fullmatch, texts)):
         _fallback()
     if builder.integer_costs and not all(map(str.isdigit, texts)):
         _fallback()
@@ -846,11 +957,11 @@ class _Slots:
 
     __slots__ = ("by_types", "compatible", "fits")
 
-    def __init__(self, builder: _Builder) -> None:
-        self.by_types: dict[tuple[str, ...], list[str]] = {}
-        for object_name, object_types in builder.objects.items():
-            self.by_types.setdefault(object_types, []).append(object_name)
-        self.compatible = builder.hierarchy.compatible
+    def __init__(
+        self, by_types: dict[tuple[str, ...], list[str]], hierarchy: TypeHierarchy
+    ) -> None:
+        self.by_types = by_types
+        self.compatible = hierarchy.compatible
         self.fits: dict[tuple[str, ...], frozenset[str]] = {}
 
     def members(self, allowed: tuple[str, ...]) -> frozenset[str]:
@@ -868,8 +979,8 @@ def _check_columns(
 ) -> None:
     """Every ``(name arg …)`` names a declared symbol, with its arity and fitting objects."""
     by_name: dict[str, list[tuple[str, ...]]] = {name: [] for name in declared}
-    for key in keys:
-        by_name[key[0]].append(key)  # an undeclared name fails here
+    # by_name[key[0]].append(key) for every key, in C; an undeclared name fails here
+    deque(map(list.append, map(by_name.__getitem__, map(_FIRST, keys)), keys), maxlen=0)
     for name, group in by_name.items():
         if not group:
             continue
@@ -896,5 +1007,5 @@ def _make(cls: type[_M], *columns: list[Any]) -> list[_M]:
 
 
 _FIELDS: dict[type, tuple[str, ...]] = {
-    cls: tuple(f.name for f in fields(cls)) for cls in (Atom, FluentRef, NumericInit)
+    cls: tuple(f.name for f in fields(cls)) for cls in (Atom, FluentRef, NumericInit, TypedName)
 }
