@@ -86,6 +86,11 @@ _Scope: TypeAlias = dict[str, tuple[str, ...]]
 _M = TypeVar("_M")
 
 _COMMENT_RE = re.compile(r";[^\n]*")
+# A token such as '-object' (a missing space, which warns); '-1' and '-.5' are numbers.
+_GLUED_DASH_RE = re.compile(r"(?<![^\s(])-[^\s()\d.]")
+# Cheap early looks at what the builder would find late (false alarms only cost speed).
+_REQUIREMENTS_RE = re.compile(r"\(\s*:requirements([^()]*)\)")
+_NEGATIVE_PRECONDITION_RE = re.compile(r":precondition[^:]*?\(\s*not(?![^\s()])")
 # The '(' of an action section: '(' then (after blanks) the whole token ':action'.
 _ACTION_RE = re.compile(r"\((?=\s*:action(?![^\s()]))")
 _OBJECT_TYPES = (OBJECT_TYPE,)
@@ -532,6 +537,15 @@ def _strip(text: str) -> str:
 def fast_domain(text: str, file: str | None) -> Domain:
     """The domain in ``text``, or :class:`Fallback`."""
     stripped = _strip(text)
+    if ":requirements" not in stripped or _GLUED_DASH_RE.search(stripped):
+        _fallback()  # early, before any work: both give warnings
+    declared = _REQUIREMENTS_RE.search(stripped)
+    if (
+        declared is not None
+        and ":negative-preconditions" not in _allowed_features(declared[1].split())
+        and _NEGATIVE_PRECONDITION_RE.search(stripped)
+    ):
+        _fallback()  # early: an undeclared requirement warns
     root, name = _root(_tree(stripped), "domain")
     single, action_nodes = _sections(root, _DOMAIN_SECTIONS, _UNSUPPORTED_SECTIONS, ":action")
     builder = _Builder()
@@ -846,7 +860,8 @@ def _split_init(stripped: str) -> tuple[str, _Columns] | None:
     end = _INIT_END_RE.search(stripped, after)
     if end is None:
         return None
-    lines = _FACT_LINE_RE.findall(stripped, after, end.start())
+    # (a slice: '^' would not match at a start position given to findall)
+    lines = _FACT_LINE_RE.findall(stripped[after : end.start()])
     if any(map(_JUNK, lines)):
         return None
     atoms = list(filter(None, map(_ATOM, lines)))
