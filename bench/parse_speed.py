@@ -12,9 +12,10 @@ is then timed in its own subprocesses, alternating, on the same files:
 * ``parse_domain`` of the HRI domain as the first call of a fresh process (median of
   ``--fresh`` processes; later calls hit the domain-text cache, so only the first counts);
 * ``parse_problem`` of every problem, the domain already parsed (median of ``--runs``);
-* the IPC domains (fresh text each run, bypassing the cache) and problems.
+* the IPC domains (fresh text each run, bypassing the cache) and problems;
 
-Prints a table (milliseconds, old / new / ratio) with the load average. Never asserts.
+those two in ``--rounds`` alternating pairs of processes (the median of the rounds is
+shown). Prints a table (milliseconds, old / new / ratio) with the load average. Never asserts.
 """
 
 from __future__ import annotations
@@ -144,6 +145,7 @@ def main() -> None:
     parser.add_argument("--against", default="main", help="git revision to compare with")
     parser.add_argument("--runs", type=int, default=30, help="repetitions per problem")
     parser.add_argument("--fresh", type=int, default=10, help="fresh processes for first domain")
+    parser.add_argument("--rounds", type=int, default=3, help="alternating rounds for the rest")
     parser.add_argument("--child", help=argparse.SUPPRESS)
     parser.add_argument("--folder", type=Path, help=argparse.SUPPRESS)
     args = parser.parse_args()
@@ -166,9 +168,14 @@ def main() -> None:
                 side: statistics.median(values) for side, values in first.items()
             }
         }
-        for side, src in sources.items():
-            for key, value in run_child(src, "problems", folder, args.runs).items():
-                rows.setdefault(key, {})[side] = value
+        # alternate the two sides so that a change of load hits both alike
+        rounds: dict[str, dict[str, list[float]]] = {}
+        for _ in range(args.rounds):
+            for side, src in sources.items():
+                for key, value in run_child(src, "problems", folder, args.runs).items():
+                    rounds.setdefault(key, {}).setdefault(side, []).append(value)
+        for key, sides in rounds.items():
+            rows[key] = {side: statistics.median(values) for side, values in sides.items()}
         load = os.getloadavg()[0]
     width = max(len(key) for key in rows)
     print(f"{'':{width}}  {args.against + ' ms':>10}  {'this ms':>10}  {'new/old':>7}")

@@ -349,6 +349,9 @@ class _Builder:
     ) -> tuple[str, ...]:
         if len(node) != len(parameters) + 1:
             _fallback()
+        args = tuple(node[1:])
+        if all(map(scope.__contains__, args)):  # variables in scope (a list fails to hash)
+            return args
         objects = self.objects
         compatible = self.hierarchy.compatible
         for index, parameter in enumerate(parameters, 1):
@@ -362,7 +365,7 @@ class _Builder:
                 types = objects.get(arg)
                 if types is None or not compatible(types, parameter.types):
                     _fallback()
-        return tuple(node[1:])
+        return args
 
     def term(self, node: str, scope: _Scope) -> str:
         if not (node in scope if node[0] == "?" else node in self.objects):
