@@ -996,12 +996,13 @@ def _check_columns(
     keys: list[tuple[str, ...]], slots: _Slots, declared: dict[str, tuple[TypedName, ...]]
 ) -> None:
     """Every ``(name arg …)`` names a declared symbol, with its arity and fitting objects."""
-    by_name: dict[str, list[tuple[str, ...]]] = {name: [] for name in declared}
-    # by_name[key[0]].append(key) for every key, in C; an undeclared name fails here
-    deque(map(list.append, map(by_name.__getitem__, map(_FIRST, keys)), keys), maxlen=0)
+    names = list(map(_FIRST, keys))
+    by_name: dict[str, list[tuple[str, ...]]] = {name: [] for name in set(names)}
+    if not declared.keys() >= by_name.keys():
+        _fallback()  # an undeclared name
+    # by_name[key[0]].append(key) for every key, in C
+    deque(map(list.append, map(by_name.__getitem__, names), keys), maxlen=0)
     for name, group in by_name.items():
-        if not group:
-            continue
         parameters = declared[name]
         if set(map(len, group)) != {len(parameters) + 1}:
             _fallback()
