@@ -87,12 +87,13 @@ _M = TypeVar("_M")
 
 _COMMENT_RE = re.compile(r";[^\n]*")
 # A token such as '-object' (a missing space, which warns); '-1' and '-.5' are numbers.
-_GLUED_DASH_RE = re.compile(r"(?<![^\s(])-[^\s()\d.]")
+_GLUED_DASH_RE = re.compile(r"-(?=[^\s()\d.])(?<=[\s(]-)")  # '-' first: a fast scan
 # Cheap early looks at what the builder would find late (false alarms only cost speed).
 _REQUIREMENTS_RE = re.compile(r"\(\s*:requirements([^()]*)\)")
 _NEGATIVE_PRECONDITION_RE = re.compile(r":precondition[^:]*?\(\s*not(?![^\s()])")
 # The '(' of an action section: '(' then (after blanks) the whole token ':action'.
-_ACTION_RE = re.compile(r"\((?=\s*:action(?![^\s()]))")
+# The keyword of an action section (its '(' is looked for backwards from there).
+_ACTION_RE = re.compile(r":action(?![^\s()])")
 _OBJECT_TYPES = (OBJECT_TYPE,)
 _NUMBER_START = frozenset("+-.0123456789")
 # Heads the checked reader reads as connectives or operators before it looks for a
@@ -428,7 +429,15 @@ class _Builder:
             return _new_atom(head, self.arguments(node, parameters, scope))
         count = len(node) - 1
         if head == "and":
-            return _new_and(tuple([self.condition(item, scope) for item in node[1:]]))
+            parts: list[Condition] = []
+            predicates = self.predicates
+            for item in node[1:]:
+                # an atom right here, else the recursion (a list head fails to hash)
+                if type(item) is list and item and (found := predicates.get(item[0])) is not None:
+                    parts.append(_new_atom(item[0], self.arguments(item, found, scope)))
+                else:
+                    parts.append(self.condition(item, scope))
+            return _new_and(tuple(parts))
         if head == "not":
             if count != 1:
                 _fallback()
@@ -483,7 +492,15 @@ class _Builder:
             return _new_atom_effect(_new_atom(head, self.arguments(node, parameters, scope)), True)
         count = len(node) - 1
         if head == "and":
-            return _new_and_effect(tuple([self.effect(item, scope) for item in node[1:]]))
+            parts: list[Effect] = []
+            predicates = self.predicates
+            for item in node[1:]:
+                if type(item) is list and item and (found := predicates.get(item[0])) is not None:
+                    atom = _new_atom(item[0], self.arguments(item, found, scope))
+                    parts.append(_new_atom_effect(atom, True))
+                else:
+                    parts.append(self.effect(item, scope))
+            return _new_and_effect(tuple(parts))
         if head == "not":
             if count != 1:
                 _fallback()
@@ -685,7 +702,11 @@ def _action_locations(stripped: str, file: str | None) -> list[SourceLocation]:
     line = 1
     previous = 0
     for match in _ACTION_RE.finditer(stripped):
-        offset = match.start()
+        keyword = match.start()
+        offset = stripped.rfind("(", 0, keyword)
+        between = stripped[offset + 1 : keyword]
+        if offset < 0 or (between and not between.isspace()):
+            continue  # not '(' ':action' (the caller then sees the counts differ)
         line += stripped.count("\n", previous, offset)
         previous = offset
         locations.append(SourceLocation(file, line, offset - stripped.rfind("\n", 0, offset)))
