@@ -313,3 +313,17 @@ def test_mutated_one_fact_per_line_problems_agree_or_fall_back() -> None:
     domain = _checked_domain(DOMAIN)
     accepted = sum(_agree_problem(mutate(PROBLEM, rng), domain) for _ in range(400))
     assert accepted > 2
+
+
+@pytest.mark.parametrize("name", ["3", "٣", "+1", ".5", "1e3"])
+def test_numbers_as_names_are_left_to_the_checked_reader(name: str) -> None:
+    """'٣' (an Arabic-Indic digit) is a number to the checked reader: not a name."""
+    domain = _checked_domain(DOMAIN)
+    objects = PROBLEM.replace("a b - place", f"a b {name} - place")
+    assert not _agree_problem(objects, domain)
+    with pytest.raises(PddlError, match="expected an object name"):
+        parse_problem(objects, domain, file="p.pddl")
+    constants = DOMAIN.replace("depot - place", f"depot {name} - place")
+    assert not _agree_domain(constants)
+    with pytest.raises(PddlError, match="expected a constant name"):
+        parse_domain(constants, file="d.pddl")

@@ -95,7 +95,7 @@ _NEGATIVE_PRECONDITION_RE = re.compile(r":precondition[^:]*?\(\s*not(?![^\s()])"
 # The keyword of an action section (its '(' is looked for backwards from there).
 _ACTION_RE = re.compile(r":action(?![^\s()])")
 _OBJECT_TYPES = (OBJECT_TYPE,)
-_NUMBER_START = frozenset("+-.0123456789")
+_SIGNS = frozenset("+-.")  # with a decimal digit, how a number starts
 # Heads the checked reader reads as connectives or operators before it looks for a
 # predicate or function of that name: such names are left to it.
 _RESERVED = _CONNECTIVES | _COMPARISONS | _ASSIGNS | _ARITHMETIC
@@ -136,7 +136,8 @@ def _tree(text: str) -> list[_Node]:
 
 
 def _is_number(text: str) -> bool:
-    return text[0] in _NUMBER_START and _NUMBER_RE.fullmatch(text) is not None
+    first = text[0]  # the regex's \d is any Unicode decimal digit, as isdecimal
+    return (first in "+-." or first.isdecimal()) and _NUMBER_RE.fullmatch(text) is not None
 
 
 def _name(node: _Node) -> str:
@@ -939,7 +940,8 @@ def _objects(
         start = dash + 2
     if not _all_strs(names) or any(map(str.startswith, names, repeat(("?", ":", "-")))):
         _fallback()  # a list, a variable, a keyword, '-object' (warns) or '-1'
-    if set(map(_FIRST, names)) & _NUMBER_START and any(map(_is_number, names)):
+    firsts = set(map(_FIRST, names))
+    if (firsts & _SIGNS or any(map(str.isdecimal, firsts))) and any(map(_is_number, names)):
         _fallback()
     objects = builder.objects
     if len(set(names)) != len(names) or not objects.keys().isdisjoint(names):
