@@ -270,7 +270,15 @@ _new_and_effect: Callable[..., AndEffect] = _maker(AndEffect)
 class _Builder:
     """Conditions, effects and expressions over the plain tree (shared by both kinds)."""
 
-    __slots__ = ("allowed", "functions", "hierarchy", "integer_costs", "objects", "predicates")
+    __slots__ = (
+        "allowed",
+        "declared",
+        "functions",
+        "hierarchy",
+        "integer_costs",
+        "objects",
+        "predicates",
+    )
 
     def __init__(self) -> None:
         self.hierarchy = TypeHierarchy(())
@@ -281,6 +289,8 @@ class _Builder:
         # features that may be used; None: any (problems never check them)
         self.allowed: frozenset[str] | None = None
         self.integer_costs = False
+        # variable lists read so far (the hierarchy they were checked against is fixed)
+        self.declared: dict[tuple[_Node, ...], tuple[TypedName, ...]] = {}
 
     def use(self, feature: str) -> None:
         if self.allowed is not None and feature not in self.allowed:
@@ -333,16 +343,21 @@ class _Builder:
     def variables(self, node: _Node, scope: _Scope) -> tuple[tuple[TypedName, ...], _Scope]:
         if type(node) is not list:
             _fallback()
-        declared: list[TypedName] = []
+        key = tuple(node)  # the same list (say '?q - component') comes again and again
+        known = self.declared.get(key)  # (a nested list fails to hash)
+        if known is None:
+            declared: list[TypedName] = []
+            seen: set[str] = set()
+            for name, types in self.typed(node, True):
+                if name in seen:
+                    _fallback()
+                seen.add(name)
+                declared.append(_new_typed_name(name, types))
+            known = self.declared[key] = tuple(declared)
         inner = dict(scope)
-        seen: set[str] = set()
-        for name, types in self.typed(node, True):
-            if name in seen:
-                _fallback()
-            seen.add(name)
-            declared.append(_new_typed_name(name, types))
-            inner[name] = types
-        return tuple(declared), inner
+        for variable in known:
+            inner[variable.name] = variable.types
+        return known, inner
 
     # -- terms, atoms, expressions --------------------------------------------
 

@@ -1,6 +1,13 @@
 """PDDL 2.1 text -> lifted model (:mod:`hriplan.pddl.model`).
 
-Two stages: a reader (per line: cut the ``;`` comment, split around
+First an optimistic fast path (:mod:`hriplan.pddl._fastpath`: one split of the
+whole text into plain lists, flat builders, the facts of a one-fact-per-line
+``:init`` read by one regex and checked column by column) reads well-formed
+files that need no warning. The moment anything is unusual it gives up and the
+checked reader below parses the text from the start, so every error and
+warning, with its file:line:col, enclosing construct and hint, comes from here.
+
+The checked reader has two stages: a reader (per line: cut the ``;`` comment, split around
 parentheses; then check their balance) builds a tree of symbols and lists that
 remember their token index; a builder walks the tree into model objects and
 checks names, arities and types. Token indices become line:col (one compiled
