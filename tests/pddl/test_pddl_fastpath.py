@@ -155,8 +155,7 @@ def test_catalogue_and_ipc_files_agree() -> None:
     assert fast > 30  # most of them are read by the fast path
 
 
-@pytest.mark.parametrize("seed", range(3))
-def test_mutated_files_agree_or_fall_back(seed: int) -> None:
+def _mutations_agree(seed: int, rounds: int) -> None:
     """What the fast path accepts, the checked reader accepts silently and identically."""
     rng = random.Random(seed)
     sources = _sources()
@@ -164,13 +163,24 @@ def test_mutated_files_agree_or_fall_back(seed: int) -> None:
         warnings.simplefilter("ignore", PddlWarning)
         domains = {name: _checked_domain(text) for name, text, _ in sources}
     accepted = 0
-    for _ in range(300):
+    for _ in range(rounds):
         name, domain_text, problems = rng.choice(sources)
         if problems and rng.random() < 0.5:
             accepted += _agree_problem(mutate(rng.choice(problems), rng), domains[name])
         else:
             accepted += _agree_domain(mutate(domain_text, rng))
-    assert accepted > 2  # some mutations (say, two swapped facts) keep a file valid
+    assert accepted > rounds // 100  # some mutations (say, two swapped facts) keep a file valid
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_mutated_files_agree_or_fall_back(seed: int) -> None:
+    _mutations_agree(seed, rounds=300)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(100, 120))
+def test_many_more_mutations_agree_or_fall_back(seed: int) -> None:
+    _mutations_agree(seed, rounds=1000)
 
 
 # ------------------------------------------------------------------- :init layouts
