@@ -300,9 +300,11 @@ class _Builder:
 
     def check_type(self, node: _Node) -> str:
         name = _name(node)
+        allowed = self.allowed
         if name[0] == "-" or name not in self.hierarchy:
             _fallback()
-        self.use(":typing")
+        if allowed is not None and ":typing" not in allowed:
+            _fallback()
         return name
 
     def type_ref(self, node: _Node) -> tuple[str, ...]:
@@ -424,10 +426,15 @@ class _Builder:
         if type(node) is not list or not node:
             _fallback()
         name = node[0]
-        parameters = self.functions.get(name) if type(name) is str else None
-        if parameters is None or name == TOTAL_TIME:
+        parameters = self.functions.get(name)  # (a list fails to hash)
+        if parameters is None:
             _fallback()
-        self.use(":action-costs" if name == TOTAL_COST else ":numeric-fluents")
+        allowed = self.allowed
+        if (
+            allowed is not None
+            and (":action-costs" if name == TOTAL_COST else ":numeric-fluents") not in allowed
+        ):
+            _fallback()
         return _new_fluent_ref(name, self.arguments(node, parameters, scope))
 
     # -- conditions and effects ------------------------------------------------
@@ -438,8 +445,6 @@ class _Builder:
         if not node:
             return TRUE
         head = node[0]
-        if type(head) is not str:
-            _fallback()
         parameters = self.predicates.get(head)  # never a connective (see _RESERVED)
         if parameters is not None:
             return _new_atom(head, self.arguments(node, parameters, scope))
