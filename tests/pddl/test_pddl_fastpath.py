@@ -87,7 +87,7 @@ def _agree_domain(text: str, file: str = "d.pddl") -> bool:
     """The fast path gives the checked reader's domain or falls back; True if it did not."""
     checked, warned = _outcome(lambda: _checked_domain(text, file))
     try:
-        fast = fast_domain(text, file)
+        fast = fast_domain(text.lower(), file)
     except Exception:  # Fallback, or a surprise the reader also treats as one
         return False
     assert not warned, warned
@@ -99,7 +99,7 @@ def _agree_domain(text: str, file: str = "d.pddl") -> bool:
 def _agree_problem(text: str, domain: Domain, file: str = "p.pddl") -> bool:
     checked, warned = _outcome(lambda: _checked_problem(text, domain, file))
     try:
-        fast = fast_problem(text, domain, file)
+        fast = fast_problem(text.lower(), domain, file)
     except Exception:
         return False
     assert not warned, warned
@@ -313,7 +313,7 @@ def test_objects_built_by_slots_equal_constructed_ones() -> None:
 def test_fast_path_gives_up_on_no_requirements_before_reading() -> None:
     text = re.sub(r"\(:requirements[^)]*\)", "", DOMAIN)
     with pytest.raises(Fallback):
-        fast_domain(text, None)
+        fast_domain(text.lower(), None)
     with pytest.warns(PddlWarning, match="no :requirements section"):
         parse_domain(text)
 

@@ -567,7 +567,6 @@ def _strip(text: str) -> str:
 
     ``total-time`` anywhere (a warning in a metric, an error elsewhere) falls back.
     """
-    text = text.lower()
     if ";" in text:
         text = _COMMENT_RE.sub("", text)
     if TOTAL_TIME in text:
@@ -576,10 +575,12 @@ def _strip(text: str) -> str:
 
 
 def fast_domain(text: str, file: str | None) -> Domain:
-    """The domain in ``text``, or :class:`Fallback`."""
+    """The domain in lower-cased ``text``, or :class:`Fallback`."""
+    if ":requirements" not in text:
+        _fallback()  # early, before any work: it warns (when anything is used)
     stripped = _strip(text)
     if ":requirements" not in stripped or _GLUED_DASH_RE.search(stripped):
-        _fallback()  # early, before any work: both give warnings
+        _fallback()  # early: both give warnings
     declared = _REQUIREMENTS_RE.search(stripped)
     if (
         declared is not None
@@ -817,7 +818,7 @@ def _facts(domain: Domain) -> _DomainFacts:
 
 
 def fast_problem(text: str, domain: Domain, file: str | None) -> Problem:
-    """The problem in ``text`` for ``domain``, or :class:`Fallback`."""
+    """The problem in lower-cased ``text`` for ``domain``, or :class:`Fallback`."""
     stripped = _strip(text)
     split = _split_init(stripped)
     root, name = _root(_tree(stripped if split is None else split[0]), "problem")

@@ -181,8 +181,8 @@ class _Source:
 
     __slots__ = ("_lines", "file", "line_starts", "text", "tokens", "warned")
 
-    def __init__(self, text: str, file: str | None) -> None:
-        self.text = text.lower()
+    def __init__(self, text: str, file: str | None, lowered: str | None = None) -> None:
+        self.text = text.lower() if lowered is None else lowered
         self.file = file
         tokens: list[str] = []
         line_starts: list[int] = []
@@ -1501,14 +1501,15 @@ def parse_domain(text: str, file: str | None = None) -> Domain:
         if cached is not None:
             _DOMAIN_CACHE.move_to_end(key)
             return cached
-    domain = _fast(fast_domain, text, file)
+    lowered = text.lower()  # once for both readers (slow for non-ASCII text)
+    domain = _fast(fast_domain, lowered, file)
     if domain is not None:
         with _DOMAIN_CACHE_LOCK:
             _DOMAIN_CACHE[key] = domain
             while len(_DOMAIN_CACHE) > _DOMAIN_CACHE_KEPT:
                 _DOMAIN_CACHE.popitem(last=False)
         return domain
-    src = _Source(text, file)
+    src = _Source(text, file, lowered)
     domain = _parse(
         text, file, "domain", lambda s, root, name: _DomainBuilder(s).build(root, name), src
     )
@@ -1522,8 +1523,9 @@ def parse_domain(text: str, file: str | None = None) -> Domain:
 
 def parse_problem(text: str, domain: Domain | None = None, file: str | None = None) -> Problem:
     """Parse a problem's text, checked against ``domain`` when one is given."""
+    lowered = text.lower()
     if domain is not None:
-        problem = _fast(fast_problem, text, domain, file)
+        problem = _fast(fast_problem, lowered, domain, file)
         if problem is not None:
             return problem
     return _parse(
@@ -1531,6 +1533,7 @@ def parse_problem(text: str, domain: Domain | None = None, file: str | None = No
         file,
         "problem",
         lambda src, root, name: _ProblemBuilder(src, domain).build(root, name),
+        _Source(text, file, lowered),
     )
 
 
