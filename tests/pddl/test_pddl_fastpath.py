@@ -337,3 +337,24 @@ def test_numbers_as_names_are_left_to_the_checked_reader(name: str) -> None:
     assert not _agree_domain(constants)
     with pytest.raises(PddlError, match="expected a constant name"):
         parse_domain(constants, file="d.pddl")
+
+
+def test_classes_that_cannot_be_built_by_slots_are_refused() -> None:
+    from dataclasses import dataclass
+
+    from hriplan.pddl._fastpath import _maker
+
+    @dataclass(frozen=True, slots=True)
+    class Checked:
+        value: int
+
+        def __post_init__(self) -> None:  # pragma: no cover - never run
+            raise AssertionError
+
+    @dataclass(slots=True)
+    class Mutable:
+        value: int
+
+    for cls in (Checked, Mutable, int):
+        with pytest.raises(TypeError, match="cannot be built by setting its slots"):
+            _maker(cls)

@@ -206,6 +206,25 @@ def _integer_costs(requirements: Sequence[str]) -> bool:
     return ":action-costs" in enabled and ":numeric-fluents" not in enabled
 
 
+def _slot_fields(cls: type) -> tuple[str, ...]:
+    """The fields of ``cls``, checked to be all there is to an instance.
+
+    Building an instance by setting its slots is the same as calling ``cls``
+    only for a frozen slotted dataclass without ``__post_init__`` whose slots
+    are exactly its fields; anything else fails here, at import.
+    """
+    params = getattr(cls, "__dataclass_params__", None)
+    names = tuple(f.name for f in fields(cls)) if params is not None else ()
+    if (
+        params is None
+        or not params.frozen
+        or hasattr(cls, "__post_init__")
+        or set(getattr(cls, "__slots__", ())) != set(names)
+    ):
+        raise TypeError(f"{cls.__name__} cannot be built by setting its slots")
+    return names
+
+
 def _maker(cls: type) -> Callable[..., Any]:
     """A constructor for the frozen slotted dataclass ``cls`` taking every field.
 
@@ -214,7 +233,7 @@ def _maker(cls: type) -> Callable[..., Any]:
     ``object.__setattr__`` per field is most of the cost of a small object).
     """
     new = object.__new__
-    setters = [getattr(cls, f.name).__set__ for f in fields(cls)]
+    setters = [getattr(cls, name).__set__ for name in _slot_fields(cls)]
     if len(setters) == 1:
         (set0,) = setters
 
@@ -1070,5 +1089,5 @@ def _make(cls: type[_M], *columns: list[Any]) -> list[_M]:
 
 
 _FIELDS: dict[type, tuple[str, ...]] = {
-    cls: tuple(f.name for f in fields(cls)) for cls in (Atom, FluentRef, NumericInit, TypedName)
+    cls: _slot_fields(cls) for cls in (Atom, FluentRef, NumericInit, TypedName)
 }
