@@ -483,6 +483,18 @@ class _Builder:
                 _fallback()
             self.use(":negative-preconditions")
             return _new_not(self.condition(node[1], scope))
+        if head in _COMPARISONS:
+            if count != 2:
+                _fallback()
+            left, right = node[1], node[2]
+            if head == "=" and self.is_term(left) and self.is_term(right):
+                self.use(":equality")
+                return _new_equals(self.term(left, scope), self.term(right, scope))
+            self.use(":numeric-fluents")
+            operator: Any = head  # one of _COMPARISONS
+            return _new_comparison(
+                operator, self.expression(left, scope), self.expression(right, scope)
+            )
         if head == "or":
             self.use(":disjunctive-preconditions")
             return _new_or(tuple([self.condition(item, scope) for item in node[1:]]))
@@ -501,18 +513,6 @@ class _Builder:
             body = self.condition(node[2], inner)
             return (
                 _new_exists(variables, body) if head == "exists" else _new_forall(variables, body)
-            )
-        if head in _COMPARISONS:
-            if count != 2:
-                _fallback()
-            left, right = node[1], node[2]
-            if head == "=" and self.is_term(left) and self.is_term(right):
-                self.use(":equality")
-                return _new_equals(self.term(left, scope), self.term(right, scope))
-            self.use(":numeric-fluents")
-            operator: Any = head  # one of _COMPARISONS
-            return _new_comparison(
-                operator, self.expression(left, scope), self.expression(right, scope)
             )
         _fallback()
 
