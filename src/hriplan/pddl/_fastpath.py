@@ -284,6 +284,9 @@ _new_numeric_effect: Callable[..., NumericEffect] = _maker(NumericEffect)
 _new_conditional_effect: Callable[..., ConditionalEffect] = _maker(ConditionalEffect)
 _new_forall_effect: Callable[..., ForallEffect] = _maker(ForallEffect)
 _new_and_effect: Callable[..., AndEffect] = _maker(AndEffect)
+_new_type_def: Callable[..., TypeDef] = _maker(TypeDef)
+_new_predicate_def: Callable[..., PredicateDef] = _maker(PredicateDef)
+_new_function_def: Callable[..., FunctionDef] = _maker(FunctionDef)
 
 
 class _Builder:
@@ -701,7 +704,7 @@ def _declare_type(declared: dict[str, TypeDef], name: str, parents: tuple[str, .
         if parents != _OBJECT_TYPES:
             _fallback()
         return
-    declared[name] = TypeDef(name, parents)
+    declared[name] = _new_type_def(name, parents)
 
 
 def _declarations(
@@ -726,14 +729,14 @@ def _declarations(
         index += 1
         if not functions:
             builder.predicates[name] = parameters
-            result.append(PredicateDef(name, parameters))
+            result.append(_new_predicate_def(name, parameters))
             continue
         if index < len(items) and items[index] == "-":
             if index + 1 >= len(items) or items[index + 1] != NUMBER_TYPE:
                 _fallback()
             index += 2
         builder.functions[name] = parameters
-        result.append(FunctionDef(name, parameters, NUMBER_TYPE))
+        result.append(_new_function_def(name, parameters, NUMBER_TYPE))
     return result
 
 
