@@ -15,7 +15,8 @@ is then timed in its own subprocesses, alternating, on the same files:
 * the IPC domains (fresh text each run, bypassing the cache) and problems;
 
 those two in ``--rounds`` alternating pairs of processes (the median of the rounds is
-shown). Prints a table (milliseconds, old / new / ratio) with the load average. Never asserts.
+shown). Prints a table (milliseconds, old / new / ratio; wall clock, then CPU time, which a busy
+machine disturbs less) with the load average. Never asserts.
 """
 
 from __future__ import annotations
@@ -66,9 +67,19 @@ def ipc_pairs() -> list[tuple[str, Path, list[Path]]]:
     return pairs
 
 
+def _timed(call: Any, *args: Any) -> tuple[float, float]:
+    """Wall-clock and CPU seconds of ``call(*args)``."""
+    wall, cpu = time.perf_counter(), time.process_time()
+    call(*args)
+    return time.perf_counter() - wall, time.process_time() - cpu
+
+
+def _medians(samples: list[tuple[float, float]]) -> list[float]:
+    return [statistics.median(s[0] for s in samples), statistics.median(s[1] for s in samples)]
+
+
 def child(mode: str, folder: Path, runs: int) -> None:
-    """In a fresh process: time one thing and print JSON."""
-    import gc  # noqa: F401  (the parser pauses it itself)
+    """In a fresh process: time one thing and print JSON (per key: wall, CPU seconds)."""
     import warnings
 
     warnings.simplefilter("ignore")
@@ -76,39 +87,31 @@ def child(mode: str, folder: Path, runs: int) -> None:
 
     domain_text = (folder / "hri-domain.pddl").read_text()
     if mode == "first-domain":
-        started = time.perf_counter()
-        parse_domain(domain_text, "hri.pddl")
-        print(json.dumps({"first-domain": time.perf_counter() - started}))
+        print(json.dumps({"first-domain": _timed(parse_domain, domain_text, "hri.pddl")}))
         return
-    out: dict[str, float] = {}
+    out: dict[str, list[float]] = {}
     domain = parse_domain(domain_text, "hri.pddl")
     for name in (*HRI, "q1000"):
         text = (folder / f"{name}.pddl").read_text()
         count = max(3, runs // 6) if name == "q1000" else runs
-        times = []
-        for _ in range(count):
-            started = time.perf_counter()
-            parse_problem(text, domain, f"{name}.pddl")
-            times.append(time.perf_counter() - started)
-        out[name] = statistics.median(times)
+        file = f"{name}.pddl"
+        out[name] = _medians([_timed(parse_problem, text, domain, file) for _ in range(count)])
     for label, domain_file, problems in ipc_pairs():
         text = domain_file.read_text()
-        times = []
-        for run in range(max(5, runs // 3)):
-            # a different file name each run: the domain cache must not answer
-            started = time.perf_counter()
-            ipc_domain = parse_domain(text, f"{domain_file}#{run}")
-            times.append(time.perf_counter() - started)
-        out[f"{label} domain"] = statistics.median(times)
-        total = 0.0
+        # a different file name each run: the domain cache must not answer
+        samples = [
+            _timed(parse_domain, text, f"{domain_file}#{run}") for run in range(max(5, runs // 3))
+        ]
+        out[f"{label} domain"] = _medians(samples)
+        ipc_domain = parse_domain(text, str(domain_file))
+        total = [0.0, 0.0]
         for problem in problems:
             ptext = problem.read_text()
-            times = []
-            for _ in range(max(5, runs // 3)):
-                started = time.perf_counter()
-                parse_problem(ptext, ipc_domain, str(problem))
-                times.append(time.perf_counter() - started)
-            total += statistics.median(times)
+            samples = [
+                _timed(parse_problem, ptext, ipc_domain, str(problem))
+                for _ in range(max(5, runs // 3))
+            ]
+            total = [a + b for a, b in zip(total, _medians(samples), strict=True)]
         out[f"{label} problems ({len(problems)})"] = total
     print(json.dumps(out))
 
@@ -157,31 +160,37 @@ def main() -> None:
         generate(folder)
         sources = {"old": export(args.against, folder / "old"), "new": REPO_ROOT / "src"}
         print(f"load average at start: {os.getloadavg()[0]:.2f}", file=sys.stderr)
-        first: dict[str, list[float]] = {"old": [], "new": []}
+        first: dict[str, list[tuple[float, float]]] = {"old": [], "new": []}
         for _ in range(args.fresh):
             for side, src in sources.items():
-                first[side].append(
-                    run_child(src, "first-domain", folder, args.runs)["first-domain"]
-                )
-        rows: dict[str, dict[str, float]] = {
+                wall, cpu = run_child(src, "first-domain", folder, args.runs)["first-domain"]
+                first[side].append((wall, cpu))
+        rows: dict[str, dict[str, list[float]]] = {
             "hri domain, first parse (fresh process)": {
-                side: statistics.median(values) for side, values in first.items()
+                side: _medians(values) for side, values in first.items()
             }
         }
         # alternate the two sides so that a change of load hits both alike
-        rounds: dict[str, dict[str, list[float]]] = {}
+        rounds: dict[str, dict[str, list[tuple[float, float]]]] = {}
         for _ in range(args.rounds):
             for side, src in sources.items():
-                for key, value in run_child(src, "problems", folder, args.runs).items():
-                    rounds.setdefault(key, {}).setdefault(side, []).append(value)
+                for key, (wall, cpu) in run_child(src, "problems", folder, args.runs).items():
+                    rounds.setdefault(key, {}).setdefault(side, []).append((wall, cpu))
         for key, sides in rounds.items():
-            rows[key] = {side: statistics.median(values) for side, values in sides.items()}
+            rows[key] = {side: _medians(values) for side, values in sides.items()}
         load = os.getloadavg()[0]
     width = max(len(key) for key in rows)
-    print(f"{'':{width}}  {args.against + ' ms':>10}  {'this ms':>10}  {'new/old':>7}")
+    old_label = args.against
+    print(
+        f"{'':{width}}  {old_label + ' ms':>10}  {'this ms':>10}  {'new/old':>7}"
+        f"  {'CPU ' + old_label:>10}  {'CPU this':>10}  {'new/old':>7}"
+    )
     for key, values in rows.items():
-        old, new = values["old"] * 1000, values["new"] * 1000
-        print(f"{key:{width}}  {old:10.2f}  {new:10.2f}  {new / old:7.2f}")
+        (old, old_cpu), (new, new_cpu) = values["old"], values["new"]
+        print(
+            f"{key:{width}}  {old * 1e3:10.2f}  {new * 1e3:10.2f}  {new / old:7.2f}"
+            f"  {old_cpu * 1e3:10.2f}  {new_cpu * 1e3:10.2f}  {new_cpu / old_cpu:7.2f}"
+        )
     print(f"load average at end: {load:.2f}")
 
 
