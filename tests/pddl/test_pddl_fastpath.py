@@ -19,7 +19,7 @@ from test_pddl_fuzz import _sources, mutate
 
 from hriplan.errors import PddlError, PddlSemanticError
 from hriplan.pddl import PddlWarning, parse_domain, parse_problem, parser
-from hriplan.pddl._fastpath import Fallback, _make, fast_domain, fast_problem
+from hriplan.pddl._fastpath import _make, fast_domain, fast_problem
 from hriplan.pddl.model import Atom, Domain, FluentRef, NumericInit, Problem, TypedName
 from hriplan.pddl.writer import write_domain, write_problem
 
@@ -87,12 +87,19 @@ def _agree_domain(text: str, file: str = "d.pddl") -> bool:
     """The fast path gives the checked reader's domain or falls back; True if it did not."""
     checked, warned = _outcome(lambda: _checked_domain(text, file))
     try:
-        fast = fast_domain(text.lower(), file)
+        fast, warning = fast_domain(text.lower(), file)
     except Exception:  # Fallback, or a surprise the reader also treats as one
         return False
-    assert not warned, warned
     assert isinstance(checked, Domain), checked
     _same_domain(fast, checked)
+    if warning is None:
+        assert not warned, warned
+    else:  # the one warning the fast path knows: parse_domain gives it as the checked reader
+        assert len(warned) == 1, warned
+        public, public_warned = _outcome(lambda: parse_domain(text, file))
+        assert public_warned == warned
+        assert isinstance(public, Domain)
+        _same_domain(public, checked)
     return True
 
 
@@ -310,12 +317,21 @@ def test_objects_built_by_slots_equal_constructed_ones() -> None:
         atoms[0].predicate = "r"  # type: ignore[misc]
 
 
-def test_fast_path_gives_up_on_no_requirements_before_reading() -> None:
-    text = re.sub(r"\(:requirements[^)]*\)", "", DOMAIN)
-    with pytest.raises(Fallback):
-        fast_domain(text.lower(), None)
-    with pytest.warns(PddlWarning, match="no :requirements section"):
-        parse_domain(text)
+def test_no_requirements_warns_as_the_checked_reader_does() -> None:
+    text = "; a comment first\n  " + re.sub(r"\(:requirements[^)]*\)", "", DOMAIN)
+    domain, warning = fast_domain(text.lower(), "d.pddl")
+    assert warning == (
+        "no :requirements section; assuming :negative-preconditions :numeric-fluents :typing"
+    )
+    assert _agree_domain(text)
+    for _ in range(2):  # not cached: the warning comes again
+        with pytest.warns(PddlWarning) as caught:
+            assert parse_domain(text, "d.pddl") == domain
+        assert [str(w.message) for w in caught] == ["d.pddl:2:3: " + warning]
+    # a domain that uses no feature needs no requirements, and no warning
+    plain = "(define (domain s) (:predicates (p)) (:action a :effect (p)))"
+    assert fast_domain(plain, None)[1] is None
+    assert _agree_domain(plain)
 
 
 def test_mutated_one_fact_per_line_problems_agree_or_fall_back() -> None:
@@ -358,3 +374,17 @@ def test_classes_that_cannot_be_built_by_slots_are_refused() -> None:
     for cls in (Checked, Mutable, int):
         with pytest.raises(TypeError, match="cannot be built by setting its slots"):
             _maker(cls)
+
+
+def test_every_catalogue_file_takes_the_fast_path() -> None:
+    """The catalogue is clean PDDL (no warnings): none of it may need the checked reader."""
+    catalogue = REPO_ROOT / "tests" / "catalogue"
+    folders = sorted(p for p in catalogue.iterdir() if (p / "domain.pddl").is_file())
+    assert folders
+    for folder in folders:
+        domain_text = (folder / "domain.pddl").read_text()
+        assert _agree_domain(domain_text), folder.name
+        domain = _checked_domain(domain_text)
+        for problem in sorted(folder.glob("*.pddl")):
+            if problem.name != "domain.pddl":
+                assert _agree_problem(problem.read_text(), domain), problem

@@ -300,6 +300,7 @@ class _Builder:
         "integer_costs",
         "objects",
         "predicates",
+        "used",
     )
 
     def __init__(self) -> None:
@@ -310,23 +311,27 @@ class _Builder:
         self.objects: dict[str, tuple[str, ...]] = {}
         # features that may be used; None: any (problems never check them)
         self.allowed: frozenset[str] | None = None
+        # with no :requirements at all, the features used (the checked reader names them)
+        self.used: set[str] | None = None
         self.integer_costs = False
         # variable lists read so far (the hierarchy they were checked against is fixed)
         self.declared: dict[tuple[_Node, ...], tuple[TypedName, ...]] = {}
 
     def use(self, feature: str) -> None:
-        if self.allowed is not None and feature not in self.allowed:
+        allowed = self.allowed
+        if allowed is None:
+            if self.used is not None:
+                self.used.add(feature)
+        elif feature not in allowed:
             _fallback()
 
     # -- typed lists ---------------------------------------------------------
 
     def check_type(self, node: _Node) -> str:
         name = _name(node)
-        allowed = self.allowed
         if name[0] == "-" or name not in self.hierarchy:
             _fallback()
-        if allowed is not None and ":typing" not in allowed:
-            _fallback()
+        self.use(":typing")
         return name
 
     def type_ref(self, node: _Node) -> tuple[str, ...]:
@@ -367,8 +372,13 @@ class _Builder:
     def variables(self, node: _Node, scope: _Scope) -> tuple[tuple[TypedName, ...], _Scope]:
         if type(node) is not list:
             _fallback()
-        key = tuple(node)  # the same list (say '?q - component') comes again and again
-        known = self.declared.get(key)  # (a nested list fails to hash)
+        # the same list (say '?q - component') comes again and again
+        items = tuple(node)
+        key: tuple[_Node, ...] | None = items
+        try:
+            known = self.declared.get(items)
+        except TypeError:  # an '(either …)' in it: read it every time
+            known = key = None
         if known is None:
             declared: list[TypedName] = []
             seen: set[str] = set()
@@ -377,7 +387,9 @@ class _Builder:
                     _fallback()
                 seen.add(name)
                 declared.append(_new_typed_name(name, types))
-            known = self.declared[key] = tuple(declared)
+            known = tuple(declared)
+            if key is not None:
+                self.declared[key] = known
         inner = dict(scope)
         for variable in known:
             inner[variable.name] = variable.types
@@ -451,12 +463,7 @@ class _Builder:
         parameters = self.functions.get(name)  # (a list fails to hash)
         if parameters is None:
             _fallback()
-        allowed = self.allowed
-        if (
-            allowed is not None
-            and (":action-costs" if name == TOTAL_COST else ":numeric-fluents") not in allowed
-        ):
-            _fallback()
+        self.use(":action-costs" if name == TOTAL_COST else ":numeric-fluents")
         return _new_fluent_ref(name, self.arguments(node, parameters, scope))
 
     # -- conditions and effects ------------------------------------------------
@@ -596,13 +603,16 @@ def _strip(text: str) -> str:
     return text
 
 
-def fast_domain(text: str, file: str | None) -> Domain:
-    """The domain in lower-cased ``text``, or :class:`Fallback`."""
-    if ":requirements" not in text:
-        _fallback()  # early, before any work: it warns (when anything is used)
+def fast_domain(text: str, file: str | None) -> tuple[Domain, str | None]:
+    """The domain in lower-cased ``text`` and the warning to give, or :class:`Fallback`.
+
+    The one warning the fast path knows is the checked reader's for a domain with
+    no ``:requirements`` that uses some feature: it is given at the ``(define``,
+    which is always the first token (see :func:`hriplan.pddl.parser.parse_domain`).
+    """
     stripped = _strip(text)
-    if ":requirements" not in stripped or _GLUED_DASH_RE.search(stripped):
-        _fallback()  # early: both give warnings
+    if _GLUED_DASH_RE.search(stripped):
+        _fallback()  # early: it warns
     declared = _REQUIREMENTS_RE.search(stripped)
     if (
         declared is not None
@@ -616,7 +626,10 @@ def fast_domain(text: str, file: str | None) -> Domain:
     requirements: tuple[str, ...] = ()
     if ":requirements" in single:
         requirements = _requirements(single[":requirements"])
-    builder.allowed = _allowed_features(requirements) if ":requirements" in single else frozenset()
+    if ":requirements" in single:
+        builder.allowed = _allowed_features(requirements)
+    else:
+        builder.used = set()
     builder.integer_costs = _integer_costs(requirements)
     types = _types(builder, single.get(":types"))
     constants: list[TypedName] = []
@@ -639,7 +652,7 @@ def fast_domain(text: str, file: str | None) -> Domain:
             _fallback()
         seen.add(action.name)
         actions.append(action)
-    return Domain(
+    domain = Domain(
         name=name,
         requirements=requirements,
         types=types,
@@ -649,6 +662,9 @@ def fast_domain(text: str, file: str | None) -> Domain:
         actions=tuple(actions),
         source=file,
     )
+    if builder.used:  # the checked reader's check_requirements, word for word
+        return domain, "no :requirements section; assuming " + " ".join(sorted(builder.used))
+    return domain, None
 
 
 def _types(builder: _Builder, node: list[_Node] | None) -> tuple[TypeDef, ...]:

@@ -1502,8 +1502,13 @@ def parse_domain(text: str, file: str | None = None) -> Domain:
             _DOMAIN_CACHE.move_to_end(key)
             return cached
     lowered = text.lower()  # once for both readers (slow for non-ASCII text)
-    domain = _fast(fast_domain, lowered, file)
-    if domain is not None:
+    fast = _fast(fast_domain, lowered, file)
+    if fast is not None:
+        domain, warning = fast
+        if warning is not None:
+            # the checked reader's "no :requirements" warning, at the '(define' (token 0)
+            _Source(text, file, lowered).warn(warning, 0)
+            return domain
         with _DOMAIN_CACHE_LOCK:
             _DOMAIN_CACHE[key] = domain
             while len(_DOMAIN_CACHE) > _DOMAIN_CACHE_KEPT:
