@@ -1,6 +1,13 @@
 """PDDL 2.1 text -> lifted model (:mod:`hriplan.pddl.model`).
 
-Two stages: a reader (per line: cut the ``;`` comment, split around
+First an optimistic fast path (:mod:`hriplan.pddl._fastpath`: one split of the
+whole text into plain lists, flat builders, the facts of a one-fact-per-line
+``:init`` read by one regex and checked column by column) reads well-formed
+files that need no warning. The moment anything is unusual it gives up and the
+checked reader below parses the text from the start, so every error and
+warning, with its file:line:col, enclosing construct and hint, comes from here.
+
+The checked reader has two stages: a reader (per line: cut the ``;`` comment, split around
 parentheses; then check their balance) builds a tree of symbols and lists that
 remember their token index; a builder walks the tree into model objects and
 checks names, arities and types. Token indices become line:col (one compiled
@@ -53,6 +60,24 @@ from pathlib import Path
 from typing import NoReturn, TypeVar
 
 from hriplan.errors import PddlError, PddlSemanticError, PddlSyntaxError, UnsupportedFeatureError
+from hriplan.pddl._fastpath import fast_domain, fast_problem
+from hriplan.pddl._syntax import (
+    _ACTION_KEYS,
+    _ARITHMETIC,
+    _ASSIGNS,
+    _COMPARISONS,
+    _CONNECTIVES,
+    _DOMAIN_SECTIONS,
+    _NUMBER_RE,
+    _PROBLEM_SECTIONS,
+    _PROBLEM_UNSUPPORTED,
+    _REQUIREMENT_FEATURES,
+    _TOP_SECTIONS,
+    _UNSUPPORTED_SECTIONS,
+    MAX_DEPTH,
+    TOTAL_COST,
+    TOTAL_TIME,
+)
 from hriplan.pddl.diagnostics import PddlWarning
 from hriplan.pddl.model import (
     NUMBER_TYPE,
@@ -106,76 +131,6 @@ __all__ = ["load_domain", "load_problem", "parse_domain", "parse_problem"]
 # before). Used only to find a token's column again; the reader itself splits
 # lines with str methods, which is several times faster.
 _TOKEN_RE = re.compile(r"[()]|[^\s()]+")
-_NUMBER_RE = re.compile(r"[+-]?(?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?")
-
-TOTAL_TIME = "total-time"
-TOTAL_COST = "total-cost"
-# Deeper nesting is refused so that the recursive builder (and every later
-# recursive walk of the model) stays far from Python's recursion limit.
-MAX_DEPTH = 200
-
-_DOMAIN_SECTIONS = (
-    ":requirements",
-    ":types",
-    ":constants",
-    ":predicates",
-    ":functions",
-    ":action",
-)
-_UNSUPPORTED_SECTIONS = {
-    ":durative-action": "durative actions (PDDL 2.1 level 3)",
-    ":derived": "derived predicates (PDDL 2.2)",
-    ":constraints": "state-trajectory constraints (PDDL 3)",
-    ":process": "processes (PDDL+)",
-    ":event": "events (PDDL+)",
-}
-_PROBLEM_SECTIONS = (":domain", ":requirements", ":objects", ":init", ":goal", ":metric")
-_PROBLEM_UNSUPPORTED = {":constraints": "state-trajectory constraints (PDDL 3)"}
-# Section keywords that can only open a list directly under (define …).
-_TOP_SECTIONS = frozenset(
-    (*_DOMAIN_SECTIONS, *_UNSUPPORTED_SECTIONS, *_PROBLEM_SECTIONS, ":objects", ":init")
-)
-_ACTION_KEYS = (":parameters", ":precondition", ":effect")
-
-_COMPARISONS: frozenset[str] = frozenset(("<", "<=", "=", ">=", ">"))
-_ARITHMETIC: frozenset[str] = frozenset(("+", "-", "*", "/"))
-_ASSIGNS: frozenset[str] = frozenset(("assign", "increase", "decrease", "scale-up", "scale-down"))
-_CONNECTIVES = frozenset(("and", "or", "not", "imply", "exists", "forall", "when"))
-
-# What each requirement switches on; composite requirements name several.
-_REQUIREMENT_FEATURES: dict[str, tuple[str, ...]] = {
-    ":strips": (),
-    ":typing": (":typing",),
-    ":negative-preconditions": (":negative-preconditions",),
-    ":disjunctive-preconditions": (":disjunctive-preconditions",),
-    ":equality": (":equality",),
-    ":existential-preconditions": (":existential-preconditions",),
-    ":universal-preconditions": (":universal-preconditions",),
-    ":quantified-preconditions": (":existential-preconditions", ":universal-preconditions"),
-    ":conditional-effects": (":conditional-effects",),
-    ":numeric-fluents": (":numeric-fluents",),
-    ":fluents": (":numeric-fluents",),
-    ":action-costs": (":action-costs",),
-    ":adl": (
-        ":typing",
-        ":negative-preconditions",
-        ":disjunctive-preconditions",
-        ":equality",
-        ":existential-preconditions",
-        ":universal-preconditions",
-        ":conditional-effects",
-    ),
-    # Accepted so that files declaring them load; the constructs they enable
-    # are rejected where they appear.
-    ":durative-actions": (),
-    ":duration-inequalities": (),
-    ":continuous-effects": (),
-    ":derived-predicates": (),
-    ":timed-initial-literals": (),
-    ":preferences": (),
-    ":constraints": (),
-    ":object-fluents": (),
-}
 
 
 # ---------------------------------------------------------------------- reader
@@ -226,8 +181,8 @@ class _Source:
 
     __slots__ = ("_lines", "file", "line_starts", "text", "tokens", "warned")
 
-    def __init__(self, text: str, file: str | None) -> None:
-        self.text = text.lower()
+    def __init__(self, text: str, file: str | None, lowered: str | None = None) -> None:
+        self.text = text.lower() if lowered is None else lowered
         self.file = file
         tokens: list[str] = []
         line_starts: list[int] = []
@@ -1510,6 +1465,24 @@ def _parse_unpaused(src: _Source, kind: str, build: Callable[[_Source, _List, st
     return build(src, root, name)
 
 
+def _fast(build: Callable[..., _T], *args: object) -> _T | None:
+    """The optimistic fast path's model, or None to parse with the checked reader.
+
+    The fast path raises :class:`Fallback` for anything the checked reader would
+    report (or that is merely unusual); any other exception there is treated the
+    same way, so that only the checked reader ever reports on a file.
+    """
+    collecting = gc.isenabled()
+    gc.disable()  # as in _parse
+    try:
+        return build(*args)
+    except Exception:  # Fallback, or a surprise: the checked reader decides
+        return None
+    finally:
+        if collecting:
+            gc.enable()
+
+
 _DOMAIN_CACHE: OrderedDict[tuple[str, str | None], Domain] = OrderedDict()
 _DOMAIN_CACHE_KEPT = 8
 _DOMAIN_CACHE_LOCK = threading.Lock()
@@ -1528,7 +1501,20 @@ def parse_domain(text: str, file: str | None = None) -> Domain:
         if cached is not None:
             _DOMAIN_CACHE.move_to_end(key)
             return cached
-    src = _Source(text, file)
+    lowered = text.lower()  # once for both readers (slow for non-ASCII text)
+    fast = _fast(fast_domain, lowered, file)
+    if fast is not None:
+        domain, warning = fast
+        if warning is not None:
+            # the checked reader's "no :requirements" warning, at the '(define' (token 0)
+            _Source(text, file, lowered).warn(warning, 0)
+            return domain
+        with _DOMAIN_CACHE_LOCK:
+            _DOMAIN_CACHE[key] = domain
+            while len(_DOMAIN_CACHE) > _DOMAIN_CACHE_KEPT:
+                _DOMAIN_CACHE.popitem(last=False)
+        return domain
+    src = _Source(text, file, lowered)
     domain = _parse(
         text, file, "domain", lambda s, root, name: _DomainBuilder(s).build(root, name), src
     )
@@ -1542,11 +1528,17 @@ def parse_domain(text: str, file: str | None = None) -> Domain:
 
 def parse_problem(text: str, domain: Domain | None = None, file: str | None = None) -> Problem:
     """Parse a problem's text, checked against ``domain`` when one is given."""
+    lowered = text.lower()
+    if domain is not None:
+        problem = _fast(fast_problem, lowered, domain, file)
+        if problem is not None:
+            return problem
     return _parse(
         text,
         file,
         "problem",
         lambda src, root, name: _ProblemBuilder(src, domain).build(root, name),
+        _Source(text, file, lowered),
     )
 
 
