@@ -406,8 +406,9 @@ class _FastEffect:
     condition: tuple[_FastConj, ...] | None
     static_condition: tuple[tuple[tuple[int, str, _ArgsGetter, CompiledLiteral], ...], ...] | None
     """The condition when it only has static literals (decided without grounding it)."""
-    parts: tuple[tuple[str, str, _ArgsGetter, str, Expression | None], ...]
-    """(kind, name, arguments getter, assignment operator, value) per part."""
+    parts: tuple[tuple[str, str, _ArgsGetter, str, Expression | None, Const | None], ...]
+    """(kind, name, arguments getter, assignment operator, value, the value when it is a
+    number) per part."""
 
 
 def _plan_join(
@@ -1226,10 +1227,13 @@ class _Instantiator:
         parts, constant, op = linear
         weights: dict[int, float] = {}
         static_values = self.ctx.static_values
+        var_ids = self.var_ids
         for function, getter, weight, fluent in parts:
             key = (function, getter(args))
             if fluent:
-                var = self.var(key)
+                var = var_ids.get(key)
+                if var is None:
+                    var = var_ids[key] = len(var_ids)
                 weights[var] = weights.get(var, 0.0) + weight
             else:
                 value = static_values.get(key)
@@ -1454,7 +1458,14 @@ class _Instantiator:
                 else tuple(self.compile_fast(c, names) for c in template.condition)
             )
             parts = tuple(
-                (part.kind, part.name, _args_getter(part.args, names), part.op, part.value)
+                (
+                    part.kind,
+                    part.name,
+                    _args_getter(part.args, names),
+                    part.op,
+                    part.value,
+                    Const(part.value.value) if isinstance(part.value, Number) else None,
+                )
                 for part in template.parts
             )
             static = None
@@ -1503,11 +1514,15 @@ class _Instantiator:
                                 continue
                             target = self._conditional_target(ground, conditional)
                     assert target is not None
-                    for kind, name, getter, op, value in fast.parts:
+                    var_ids = self.var_ids
+                    for kind, name, getter, op, value, constant in fast.parts:
                         if kind == "num":
                             assert value is not None
-                            ground_value = self.cached_expression(value, mapping)
-                            var = self.var((name, getter(args)))
+                            ground_value = constant or self.cached_expression(value, mapping)
+                            key = (name, getter(args))
+                            var = var_ids.get(key)
+                            if var is None:
+                                var = var_ids[key] = len(var_ids)
                             target.numeric.append(NumericAssignment(var, op, ground_value))  # type: ignore[arg-type]
                             if (
                                 target is unconditional
