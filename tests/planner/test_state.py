@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 import math
 import random
 
@@ -103,3 +104,14 @@ def test_forced_chain_detects_a_cycle() -> None:
     (first,) = task.applicable(task.init)
     steps, _, cycled = task.follow_forced(task.init, first, lambda: None)
     assert cycled and len(steps) <= 16
+
+
+def test_values_hash_separates_states_that_move_units_between_variables() -> None:
+    # Python's tuple hash is nearly additive in small numbers: a plain sum of
+    # hash((var, value)) collided for most of these (farmland-like) states
+    states = [
+        tuple(float(x) for x in shares)
+        for shares in itertools.product(range(9), repeat=6)
+        if sum(shares) == 8
+    ]
+    assert len({values_hash(values) for values in states}) == len(states)
