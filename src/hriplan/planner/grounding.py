@@ -1071,6 +1071,17 @@ def _lifted_linear(expr: Expression) -> _LinearTemplate | None:
     return None
 
 
+def _holds_on_constant(value: float, op: str) -> bool:
+    """``value op 0`` for a comparison that grounds to a constant (NaN: undefined, false)."""
+    if math.isnan(value):
+        return False
+    if op == ">=":
+        return value >= 0
+    if op == ">":
+        return value > 0
+    return value == 0
+
+
 class _Instantiator:
     def __init__(self, ctx: LiftedContext, reach: _Reachability) -> None:
         self.ctx = ctx
@@ -1243,13 +1254,7 @@ class _Instantiator:
         terms = tuple([(v, w) for v, w in weights.items() if w != 0.0])
         if terms:
             return NumericCondition(Linear(terms, constant), op)  # type: ignore[arg-type]
-        if math.isnan(constant):
-            return False
-        if op == ">=":
-            return constant >= 0
-        if op == ">":
-            return constant > 0
-        return constant == 0
+        return _holds_on_constant(constant, op)
 
     def comparison(self, cmp: Comparison, mapping: Mapping_) -> NumericCondition | bool:
         template, high, low, op = self._template(cmp)
@@ -1269,14 +1274,7 @@ class _Instantiator:
             terms = tuple((v, w) for v, w in weights.items() if w != 0.0)
             expr = Linear(terms, constant) if terms else Const(constant)
         if isinstance(expr, Const):
-            value = expr.value
-            if math.isnan(value):
-                return False
-            if op == ">=":
-                return value >= 0
-            if op == ">":
-                return value > 0
-            return value == 0
+            return _holds_on_constant(expr.value, op)
         return NumericCondition(expr, op)  # type: ignore[arg-type]
 
     def conjunct(self, literals: tuple[CompiledLiteral, ...], mapping: Mapping_) -> _Conj | None:
