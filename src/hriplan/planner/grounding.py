@@ -473,6 +473,8 @@ def _plan_join(
     return steps, free
 
 
+_NO_ATOMS: list[tuple[str, ...]] = []  # shared empty result: callers never modify it
+
 _COMPILED: OrderedDict[tuple[object, ...], tuple[Any, ...]] = OrderedDict()
 _COMPILED_KEPT = 8
 _COMPILED_LOCK = threading.Lock()
@@ -490,6 +492,10 @@ class _Reachability:
         self.indexes: dict[
             str, dict[tuple[int, ...], dict[tuple[str, ...], list[tuple[str, ...]]]]
         ] = {}
+        self.tables: dict[
+            tuple[str, tuple[int, ...]], dict[tuple[str, ...], list[tuple[str, ...]]]
+        ] = {}
+        """``indexes`` keyed by (predicate, positions), for lookups."""
         self.rules: list[Rule] = []
         self.triggers: dict[str, list[tuple[Rule, int]]] = {}
         self.arming: dict[str, list[Rule]] = {}
@@ -514,15 +520,15 @@ class _Reachability:
         self, predicate: str, positions: tuple[int, ...], key: tuple[str, ...]
     ) -> list[tuple[str, ...]]:
         if not positions:
-            return self.atoms_of.get(predicate, [])
-        per_pred = self.indexes.setdefault(predicate, {})
-        table = per_pred.get(positions)
+            return self.atoms_of.get(predicate, _NO_ATOMS)
+        table = self.tables.get((predicate, positions))
         if table is None:
             table = {}
-            for args in self.atoms_of.get(predicate, []):
+            for args in self.atoms_of.get(predicate, _NO_ATOMS):
                 table.setdefault(tuple(map(args.__getitem__, positions)), []).append(args)
-            per_pred[positions] = table
-        return table.get(key, [])
+            self.indexes.setdefault(predicate, {})[positions] = table
+            self.tables[(predicate, positions)] = table
+        return table.get(key, _NO_ATOMS)
 
     # -- rules
     def build(self) -> None:
