@@ -93,8 +93,9 @@ def _ground_args(args: tuple[str, ...], mapping: Mapping_) -> tuple[str, ...]:
 
 
 _ArgsGetter = Callable[[tuple[str, ...]], tuple[str, ...]]
-_AtomGetter = tuple[AtomKey | None, str, _ArgsGetter]
-"""(the ground atom when the literal has no variable, else None; predicate; arguments getter)"""
+_AtomGetter = tuple[AtomKey | None, str, int, _ArgsGetter]
+"""(the ground atom when the literal has no variable, else None; predicate; the position
+of its one argument when that is a variable, else -1; arguments getter)"""
 
 
 @dataclass(frozen=True, slots=True)
@@ -1360,7 +1361,8 @@ class _Instantiator:
                 numeric.append((cmp, _args_getter(self._variables(cmp), names), linear))
             else:
                 constant = None if any(is_variable(t) for t in terms) else (name, terms)
-                groups[kind].append((constant, name, _args_getter(terms, names)))
+                single = names.index(terms[0]) if len(terms) == 1 and constant is None else -1
+                groups[kind].append((constant, name, single, _args_getter(terms, names)))
         return _FastConj(
             tuple(groups[_FLUENT_POS]),
             tuple(groups[_FLUENT_NEG]),
@@ -1376,11 +1378,13 @@ class _Instantiator:
         """:meth:`conjunct` of compiled literals (see :meth:`compile_fast`), ground from
         an argument tuple (``mapping`` is the same binding, for comparisons not yet seen)."""
         static_atoms = self.ctx.static_atoms
-        for constant, name, getter in fast.static_pos:
-            if (constant or (name, getter(args))) not in static_atoms:
+        for constant, name, single, getter in fast.static_pos:
+            key = constant or ((name, (args[single],)) if single >= 0 else (name, getter(args)))
+            if key not in static_atoms:
                 return None
-        for constant, name, getter in fast.static_neg:
-            if (constant or (name, getter(args))) in static_atoms:
+        for constant, name, single, getter in fast.static_neg:
+            key = constant or ((name, (args[single],)) if single >= 0 else (name, getter(args)))
+            if key in static_atoms:
                 return None
         for getter, equal in fast.equalities:
             left, right = getter(args)
@@ -1388,8 +1392,9 @@ class _Instantiator:
                 return None
         fact_ids = self.fact_ids
         positive: list[int] = []
-        for constant, name, getter in fast.fluent_pos:
-            index = fact_ids.get(constant or (name, getter(args)))
+        for constant, name, single, getter in fast.fluent_pos:
+            key = constant or ((name, (args[single],)) if single >= 0 else (name, getter(args)))
+            index = fact_ids.get(key)
             if index is None:
                 return None
             positive.append(index)
@@ -1397,8 +1402,8 @@ class _Instantiator:
         if fast.numeric:
             cache = self._cache
             for cmp, cmp_getter, linear in fast.numeric:
-                key = (id(cmp), cmp_getter(args))
-                outcome = cache.get(key)
+                cache_key = (id(cmp), cmp_getter(args))
+                outcome = cache.get(cache_key)
                 if outcome is None:
                     if linear is not None:
                         outcome = self._linear_comparison(linear, args)
@@ -1407,14 +1412,15 @@ class _Instantiator:
                             outcome = self.comparison(cmp, mapping)
                         except _Undefined:
                             outcome = _UNDEFINED
-                    cache[key] = outcome
+                    cache[cache_key] = outcome
                 if outcome is False or outcome is _UNDEFINED:
                     return None
                 if outcome is not True:
                     numeric.append(outcome)  # type: ignore[arg-type]
         negative: list[int] = []
-        for constant, name, getter in fast.fluent_neg:
-            index = fact_ids.get(constant or (name, getter(args)))
+        for constant, name, single, getter in fast.fluent_neg:
+            key = constant or ((name, (args[single],)) if single >= 0 else (name, getter(args)))
+            index = fact_ids.get(key)
             if index is not None:
                 negative.append(index)
         if negative and positive and not set(positive).isdisjoint(negative):
@@ -1495,7 +1501,7 @@ class _Instantiator:
         try:
             for template in self.reach.effects[rule.action_index]:
                 if not template.variables:  # the common case, without a mapping per part
-                    fast = self._fast_effect(template, rule.action_index)
+                    fast = template.fast or self._fast_effect(template, rule.action_index)
                     if fast.condition is None:
                         target: _Effect | None = unconditional
                     elif fast.static_condition is not None:
