@@ -22,7 +22,10 @@ that order, so the relaxation walks each family with a cursor instead of
 touching every member at every contributing action (this keeps an evaluation
 linear in the task size on control-flow domains).
 
-The value is the number of action applications in the extracted relaxed plan
+The relaxed plan is extracted as in FF, from the goal's layer down: each
+subgoal is achieved by its easiest achiever one layer below (smallest sum of
+precondition levels), a numeric subgoal by the action and repetitions the
+relaxation found. The value is the number of action applications in that plan
 (repetitions included); helpful actions are the applicable actions that achieve
 a subgoal of that plan.
 """
@@ -153,6 +156,11 @@ class RelaxedPlanHeuristic:
         self.pre_of = [tuple(x) for x in pre_of]
         self.pre_count = [len(ra.pre) for ra in actions]
         self.ra_adds = [ra.adds for ra in actions]
+        achievers: list[list[int]] = [[] for _ in range(self.n_props)]
+        for ra_index, adds in enumerate(self.ra_adds):
+            for p in adds:
+                achievers[p].append(ra_index)
+        self.achievers = [tuple(x) for x in achievers]
         self.ra_numeric = [bool(ra.increments or ra.assignments or ra.dynamic) for ra in actions]
         self.no_pre = tuple(i for i, ra in enumerate(actions) if not ra.pre)
         self.negative_list = tuple(self.negative_props.items())
@@ -503,28 +511,48 @@ class RelaxedPlanHeuristic:
         values: Sequence[float],
     ) -> Evaluation:
         actions = self.actions
+        achievers = self.achievers
+        prop_family = self.prop_family
         counts: dict[int, int] = {}
         order: dict[int, float] = {}
-        marked = {self.goal_prop}
-        stack = [self.goal_prop]
+        goal_prop = self.goal_prop
+        # FF's extraction, from the top layer down: each subgoal is achieved by its
+        # easiest achiever one layer below (the smallest sum of precondition levels;
+        # the lowest index on ties), whose preconditions become subgoals
+        layers: dict[int, list[int]] = {int(level[goal_prop]): [goal_prop]}
+        queued = {goal_prop}
         subgoals: set[int] = set()
-        while stack:
-            p = stack.pop()
-            ra_index = supporter[p]
-            if p != self.goal_prop:
-                subgoals.add(p)
-            ra = actions[ra_index]
-            if ra.parent >= 0:
-                reps = repetitions.get(p, 1)
-                if counts.get(ra.parent, 0) < reps:
-                    counts[ra.parent] = reps
-                at = ra_level[ra_index]
-                if order.get(ra.parent, INFINITY) > at:
-                    order[ra.parent] = at
-            for q in ra.pre:
-                if level[q] > 0 and q not in marked:
-                    marked.add(q)
-                    stack.append(q)
+        while layers:
+            layer = max(layers)
+            if layer <= 0:
+                break
+            for p in layers.pop(layer):
+                if p != goal_prop:
+                    subgoals.add(p)
+                ra_index = supporter[p]
+                if p not in repetitions and p not in prop_family:
+                    below = level[p] - 1
+                    best = INFINITY
+                    for candidate in achievers[p]:
+                        if ra_level[candidate] == below:
+                            difficulty = 0.0
+                            for q in actions[candidate].pre:
+                                difficulty += level[q]
+                            if difficulty < best:
+                                best = difficulty
+                                ra_index = candidate
+                ra = actions[ra_index]
+                if ra.parent >= 0:
+                    reps = repetitions.get(p, 1)
+                    if counts.get(ra.parent, 0) < reps:
+                        counts[ra.parent] = reps
+                    at = ra_level[ra_index]
+                    if order.get(ra.parent, INFINITY) > at:
+                        order[ra.parent] = at
+                for q in ra.pre:
+                    if level[q] > 0 and q not in queued:
+                        queued.add(q)
+                        layers.setdefault(int(level[q]), []).append(q)
         value = float(sum(counts.values()))
         if self.goal_members:
             value += self._goal_interference(counts, values)

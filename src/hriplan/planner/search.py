@@ -10,9 +10,14 @@ the HRI domain, where most states have one or two applicable actions:
 * a *lookahead* (YAHSP style) applies the relaxed plan's actions in order while
   they are applicable and jumps there if that state is better.
 
-One breadth-first improvement step may expand at most ``_PLATEAU_BUDGET``
-states: a wider plateau (depots, counters with many counters) is left to
-best-first search, which does not have to climb out of it state by state.
+FF's *added-goal deletion* orders the breadth-first search: a successor whose
+relaxed plan deletes a goal fact the step just achieved (a crate stacked before
+the one below it is in place) is only searched once the other states of the
+plateau are exhausted, and a lookahead jump to such a state is refused.
+
+Hill climbing may evaluate ``_CLIMB_BUDGET`` successors in all: past that (wide
+plateaus, as in counters with many counters) best-first search, which does not
+have to climb out of a plateau state by state, takes over.
 
 If EHC gets stuck, the initial state is checked for a relaxed dead end
 (UNSOLVABLE), EHC is retried without the lookahead and with all applicable
@@ -39,10 +44,10 @@ from hriplan.planner.task import GroundTask, State
 
 _TIME_CHECK_EVERY = 64
 _BOOST = 1000
-_PLATEAU_BUDGET = 1000
-"""States one breadth-first improvement step of hill climbing may expand."""
 _CLIMB_BUDGET = 5000
 """Successors all improvement steps of hill climbing (both runs) may evaluate together."""
+_PLATEAU_BUDGET = _CLIMB_BUDGET
+"""States one breadth-first improvement step of hill climbing may expand (tests lower it)."""
 
 
 class SearchOutcome(enum.Enum):
@@ -92,6 +97,8 @@ class _Searcher:
         self.cache: dict[State, Evaluation] = {}
         self.plateau_budget = _PLATEAU_BUDGET
         self.climb_budget = _CLIMB_BUDGET
+        self.goal_mask = task.goal[0].positive_mask if len(task.goal) == 1 else 0
+        """Goal facts of a conjunctive goal (for added-goal deletion); 0 for a disjunction."""
 
     def heuristic(self) -> RelaxedPlanHeuristic:
         """Built on first use: a task solved by forced moves alone never needs it."""
@@ -210,9 +217,18 @@ class _Searcher:
         if self.task.is_goal(current):
             return steps, current, None
         after = self.evaluate(current)
-        if after.value < evaluation.value:
+        if after.value < evaluation.value and not self.deletes_added_goal(state, current, after):
             return steps, current, after
         return None
+
+    def deletes_added_goal(self, before: State, after: State, evaluation: Evaluation) -> bool:
+        """FF's added-goal deletion: a goal fact made true on the way from ``before`` to
+        ``after`` is deleted by the relaxed plan from ``after`` (achieved too early)."""
+        added = after.facts & ~before.facts & self.goal_mask
+        if not added:
+            return False
+        actions = self.task.actions
+        return any(actions[a].effect.delete_mask & added for a, _ in evaluation.relaxed_plan)
 
     def improve(
         self, state: State, evaluation: Evaluation, on_path: set[int], *, helpful_only: bool
@@ -223,7 +239,16 @@ class _Searcher:
         parents: dict[State, tuple[State | None, int]] = {state: (None, -1)}
         queue: deque[tuple[State, Evaluation]] = deque([(state, evaluation)])
         budget = self.plateau_budget
-        while queue:
+        # successors that delete a goal fact they just achieved come last: searched
+        # only once the others are exhausted
+        deferred: list[tuple[State, Evaluation]] = []
+        while queue or deferred:
+            if not queue:
+                for item in deferred:
+                    if item[1].value < target:
+                        return _path(parents, item[0]), item[0], item[1]
+                queue.extend(deferred)
+                deferred = []
             current, current_eval = queue.popleft()
             self.tick()
             self.expanded += 1
@@ -248,6 +273,9 @@ class _Searcher:
                 succ_eval = self.evaluate(successor)
                 self.climb_budget -= 1
                 if succ_eval.dead_end:
+                    continue
+                if self.deletes_added_goal(current, successor, succ_eval):
+                    deferred.append((successor, succ_eval))
                     continue
                 if succ_eval.value < target:
                     return _path(parents, successor), successor, succ_eval
