@@ -163,6 +163,10 @@ class RelaxedPlanHeuristic:
         self.achievers = [tuple(x) for x in achievers]
         self.ra_numeric = [bool(ra.increments or ra.assignments or ra.dynamic) for ra in actions]
         self.no_pre = tuple(i for i, ra in enumerate(actions) if not ra.pre)
+        family_of_prop = [-1] * self.n_props
+        for prop, (family_index, _) in self.prop_family.items():
+            family_of_prop[prop] = family_index
+        self.family_of_prop = family_of_prop
         self.negative_list = tuple(self.negative_props.items())
         self.evaluations = 0
 
@@ -470,10 +474,12 @@ class RelaxedPlanHeuristic:
                 counter[ra_index] -= 1
                 if counter[ra_index] == 0:
                     fire(ra_index, 0)
+        family_of_prop = self.family_of_prop
+        heappop = heapq.heappop
         while not done[goal_prop]:
             if not heap:
                 return _DEAD_END
-            current, p = heapq.heappop(heap)
+            current, p = heappop(heap)
             if p >= n_props:
                 index = p - n_props
                 if scheduled[index] != current:
@@ -495,10 +501,24 @@ class RelaxedPlanHeuristic:
                 continue
             if done[p] or current > level[p]:
                 continue
-            reached(p, current)
-            family_position = self.prop_family.get(p)
-            if family_position is not None:
-                schedule(family_position[0])
+            # reached(p, current) with fire() inlined: the hot loop of an evaluation
+            done[p] = 1
+            nxt = current + 1
+            for ra_index in pre_of[p]:
+                remaining = counter[ra_index] - 1
+                counter[ra_index] = remaining
+                if not remaining:
+                    ra_level[ra_index] = current
+                    for q in ra_adds[ra_index]:
+                        if level[q] > nxt:
+                            level[q] = nxt
+                            supporter[q] = ra_index
+                            heappush(heap, (nxt, q))
+                    if ra_numeric[ra_index]:
+                        fire_numeric(ra_index, current, nxt)
+            family_index = family_of_prop[p]
+            if family_index >= 0:
+                schedule(family_index)
         return self._extract(level, supporter, repetitions, ra_level, level0_actions, values)
 
     def _extract(
