@@ -1,6 +1,7 @@
 """Built-in planner vs ENHSP vs Kairos, side by side, on the catalogue, the IPC set, the HRI tasks.
 
-    .venv/bin/python bench/planners.py [--sets catalogue,ipc,hri] [--planners builtin,enhsp,kairos]
+    .venv/bin/python bench/planners.py [--sets catalogue,ipc,ipc-extra,hri]
+                                       [--planners builtin,enhsp,kairos]
                                        [--timeout 60] [--only SUBSTRING]
                                        [--planners builtin,cmd --cmd 'ff -o {domain} -f {problem}']
 
@@ -34,6 +35,7 @@ from _common import (
     CATALOGUE_DIR,
     HRI_TASKS,
     IPC_DIR,
+    REPO_ROOT,
     RESULTS,
     machine_header,
     markdown_table,
@@ -109,6 +111,20 @@ def ipc_problems() -> Iterator[BenchProblem]:
             name = f"{folder.name}/{problem.stem}"
             yield BenchProblem("ipc", name, _files(folder / "domain.pddl", problem),
                                reference=reference.get(name, ""), expected_solvable=True)
+
+
+def ipc_extra_problems() -> Iterator[BenchProblem]:
+    """The extra public instances in ``tests/ipc_extra`` (no Metric-FF reference)."""
+    for folder in sorted(p for p in (REPO_ROOT / "tests" / "ipc_extra").iterdir() if p.is_dir()):
+        for problem in sorted(folder.glob("*.pddl")):
+            if problem.name != "domain.pddl":
+                name = f"{folder.name}/{problem.stem}"
+                yield BenchProblem(
+                    "ipc-extra",
+                    name,
+                    _files(folder / "domain.pddl", problem),
+                    expected_solvable=True,
+                )
 
 
 def hri_problems() -> Iterator[BenchProblem]:
@@ -208,7 +224,12 @@ def main() -> int:
     parser.add_argument("--output", type=Path, default=RESULTS / "planners")
     args = parser.parse_args()
     planners = [p.strip() for p in args.planners.split(",") if p.strip()]
-    sources = {"catalogue": catalogue_problems, "ipc": ipc_problems, "hri": hri_problems}
+    sources = {
+        "catalogue": catalogue_problems,
+        "ipc": ipc_problems,
+        "ipc-extra": ipc_extra_problems,
+        "hri": hri_problems,
+    }
     problems = [p for s in args.sets.split(",") for p in sources[s.strip()]()
                 if args.only in p.name]
     # Import unified-planning once, outside every timing.

@@ -147,10 +147,10 @@ class _Searcher:
         task = self.task
         state = task.init
         plan: list[int] = []
-        # hashes of the states where a decision was taken: coming back to one would
-        # repeat the same moves for ever (a hash collision only makes hill climbing
-        # give up early, and GBFS then decides)
-        on_path: set[int] = set()
+        # the states where a decision was taken: coming back to one would repeat the
+        # same moves for ever (states, not their hashes: a collision of two hashes
+        # must not stop hill climbing)
+        on_path: set[State] = set()
         evaluation: Evaluation | None = None
         while not task.is_goal(state):
             self.tick()
@@ -167,10 +167,9 @@ class _Searcher:
                 plan.extend(steps)
                 evaluation = None
                 continue
-            key = hash(state)
-            if key in on_path:
+            if state in on_path:
                 return None
-            on_path.add(key)
+            on_path.add(state)
             if evaluation is None:
                 evaluation = self.evaluate(state)
             if evaluation.dead_end:
@@ -187,7 +186,7 @@ class _Searcher:
         return plan
 
     def lookahead(
-        self, state: State, evaluation: Evaluation, on_path: set[int]
+        self, state: State, evaluation: Evaluation, on_path: set[State]
     ) -> tuple[list[int], State, Evaluation | None] | None:
         actions = self.task.actions
         remaining = [[a, reps] for a, reps in evaluation.relaxed_plan]
@@ -202,7 +201,7 @@ class _Searcher:
                 action = actions[action_index]
                 while reps > 0 and action.applicable(current):
                     successor = action.apply(current)
-                    if successor in seen or hash(successor) in on_path:
+                    if successor in seen or successor in on_path:
                         reps = 0
                         break
                     seen.add(successor)
@@ -231,7 +230,7 @@ class _Searcher:
         return any(actions[a].effect.delete_mask & added for a, _ in evaluation.relaxed_plan)
 
     def improve(
-        self, state: State, evaluation: Evaluation, on_path: set[int], *, helpful_only: bool
+        self, state: State, evaluation: Evaluation, on_path: set[State], *, helpful_only: bool
     ) -> tuple[list[int], State, Evaluation | None] | None:
         """Breadth-first search over helpful actions for a strictly better state."""
         task = self.task
@@ -265,7 +264,7 @@ class _Searcher:
                     continue
                 successor = action.apply(current)
                 self.generated += 1
-                if successor in parents or hash(successor) in on_path:
+                if successor in parents or successor in on_path:
                     continue
                 parents[successor] = (current, action_index)
                 if task.is_goal(successor):
