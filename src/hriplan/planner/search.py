@@ -15,9 +15,10 @@ relaxed plan deletes a goal fact the step just achieved (a crate stacked before
 the one below it is in place) is only searched once the other states of the
 plateau are exhausted, and a lookahead jump to such a state is refused.
 
-Hill climbing may evaluate ``_CLIMB_BUDGET`` successors in all: past that (wide
-plateaus, as in counters with many counters) best-first search, which does not
-have to climb out of a plateau state by state, takes over.
+Hill climbing may evaluate ``_CLIMB_BUDGET`` successors in all, its retry (below)
+at most ``_RETRY_BUDGET`` of them: past that (wide plateaus, as in counters with
+many counters, or depots when the helpful actions lead nowhere) best-first
+search, which does not have to climb out of a plateau state by state, takes over.
 
 If EHC gets stuck, the initial state is checked for a relaxed dead end
 (UNSOLVABLE), EHC is retried without the lookahead and with all applicable
@@ -46,6 +47,8 @@ _TIME_CHECK_EVERY = 64
 _BOOST = 1000
 _CLIMB_BUDGET = 5000
 """Successors all improvement steps of hill climbing (both runs) may evaluate together."""
+_RETRY_BUDGET = _CLIMB_BUDGET // 5
+"""Of what is left of it, what the retry of hill climbing (all actions, no lookahead) may use."""
 _PLATEAU_BUDGET = _CLIMB_BUDGET
 """States one breadth-first improvement step of hill climbing may expand (tests lower it)."""
 
@@ -450,6 +453,9 @@ def search(
         if searcher.evaluate(task.init).dead_end:
             return result(SearchOutcome.UNSOLVABLE, None, "relaxation")
         if use_ehc:
+            # the retry branches over every applicable action on a plateau: it gets a
+            # smaller share of the budget before best-first search takes over
+            searcher.climb_budget = min(searcher.climb_budget, _RETRY_BUDGET)
             plan = searcher.ehc(lookahead=False, helpful_only=False)
             if plan is not None:
                 return result(SearchOutcome.SOLVED, plan, "ehc")
