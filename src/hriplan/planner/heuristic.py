@@ -22,7 +22,10 @@ that order, so the relaxation walks each family with a cursor instead of
 touching every member at every contributing action (this keeps an evaluation
 linear in the task size on control-flow domains).
 
-The value is the number of action applications in the extracted relaxed plan
+The relaxed plan is extracted as in FF, from the goal's layer down: each
+subgoal is achieved by its easiest achiever one layer below (smallest sum of
+precondition levels), a numeric subgoal by the action and repetitions the
+relaxation found. The value is the number of action applications in that plan
 (repetitions included); helpful actions are the applicable actions that achieve
 a subgoal of that plan.
 """
@@ -153,8 +156,17 @@ class RelaxedPlanHeuristic:
         self.pre_of = [tuple(x) for x in pre_of]
         self.pre_count = [len(ra.pre) for ra in actions]
         self.ra_adds = [ra.adds for ra in actions]
+        achievers: list[list[int]] = [[] for _ in range(self.n_props)]
+        for ra_index, adds in enumerate(self.ra_adds):
+            for p in adds:
+                achievers[p].append(ra_index)
+        self.achievers = [tuple(x) for x in achievers]
         self.ra_numeric = [bool(ra.increments or ra.assignments or ra.dynamic) for ra in actions]
         self.no_pre = tuple(i for i, ra in enumerate(actions) if not ra.pre)
+        family_of_prop = [-1] * self.n_props
+        for prop, (family_index, _) in self.prop_family.items():
+            family_of_prop[prop] = family_index
+        self.family_of_prop = family_of_prop
         self.negative_list = tuple(self.negative_props.items())
         self.evaluations = 0
 
@@ -462,10 +474,12 @@ class RelaxedPlanHeuristic:
                 counter[ra_index] -= 1
                 if counter[ra_index] == 0:
                     fire(ra_index, 0)
+        family_of_prop = self.family_of_prop
+        heappop = heapq.heappop
         while not done[goal_prop]:
             if not heap:
                 return _DEAD_END
-            current, p = heapq.heappop(heap)
+            current, p = heappop(heap)
             if p >= n_props:
                 index = p - n_props
                 if scheduled[index] != current:
@@ -487,10 +501,24 @@ class RelaxedPlanHeuristic:
                 continue
             if done[p] or current > level[p]:
                 continue
-            reached(p, current)
-            family_position = self.prop_family.get(p)
-            if family_position is not None:
-                schedule(family_position[0])
+            # reached(p, current) with fire() inlined: the hot loop of an evaluation
+            done[p] = 1
+            nxt = current + 1
+            for ra_index in pre_of[p]:
+                remaining = counter[ra_index] - 1
+                counter[ra_index] = remaining
+                if not remaining:
+                    ra_level[ra_index] = current
+                    for q in ra_adds[ra_index]:
+                        if level[q] > nxt:
+                            level[q] = nxt
+                            supporter[q] = ra_index
+                            heappush(heap, (nxt, q))
+                    if ra_numeric[ra_index]:
+                        fire_numeric(ra_index, current, nxt)
+            family_index = family_of_prop[p]
+            if family_index >= 0:
+                schedule(family_index)
         return self._extract(level, supporter, repetitions, ra_level, level0_actions, values)
 
     def _extract(
@@ -503,28 +531,48 @@ class RelaxedPlanHeuristic:
         values: Sequence[float],
     ) -> Evaluation:
         actions = self.actions
+        achievers = self.achievers
+        prop_family = self.prop_family
         counts: dict[int, int] = {}
         order: dict[int, float] = {}
-        marked = {self.goal_prop}
-        stack = [self.goal_prop]
+        goal_prop = self.goal_prop
+        # FF's extraction, from the top layer down: each subgoal is achieved by its
+        # easiest achiever one layer below (the smallest sum of precondition levels;
+        # the lowest index on ties), whose preconditions become subgoals
+        layers: dict[int, list[int]] = {int(level[goal_prop]): [goal_prop]}
+        queued = {goal_prop}
         subgoals: set[int] = set()
-        while stack:
-            p = stack.pop()
-            ra_index = supporter[p]
-            if p != self.goal_prop:
-                subgoals.add(p)
-            ra = actions[ra_index]
-            if ra.parent >= 0:
-                reps = repetitions.get(p, 1)
-                if counts.get(ra.parent, 0) < reps:
-                    counts[ra.parent] = reps
-                at = ra_level[ra_index]
-                if order.get(ra.parent, INFINITY) > at:
-                    order[ra.parent] = at
-            for q in ra.pre:
-                if level[q] > 0 and q not in marked:
-                    marked.add(q)
-                    stack.append(q)
+        while layers:
+            layer = max(layers)
+            if layer <= 0:
+                break
+            for p in layers.pop(layer):
+                if p != goal_prop:
+                    subgoals.add(p)
+                ra_index = supporter[p]
+                if p not in repetitions and p not in prop_family:
+                    below = level[p] - 1
+                    best = INFINITY
+                    for candidate in achievers[p]:
+                        if ra_level[candidate] == below:
+                            difficulty = 0.0
+                            for q in actions[candidate].pre:
+                                difficulty += level[q]
+                            if difficulty < best:
+                                best = difficulty
+                                ra_index = candidate
+                ra = actions[ra_index]
+                if ra.parent >= 0:
+                    reps = repetitions.get(p, 1)
+                    if counts.get(ra.parent, 0) < reps:
+                        counts[ra.parent] = reps
+                    at = ra_level[ra_index]
+                    if order.get(ra.parent, INFINITY) > at:
+                        order[ra.parent] = at
+                for q in ra.pre:
+                    if level[q] > 0 and q not in queued:
+                        queued.add(q)
+                        layers.setdefault(int(level[q]), []).append(q)
         value = float(sum(counts.values()))
         if self.goal_members:
             value += self._goal_interference(counts, values)
