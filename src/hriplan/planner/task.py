@@ -412,8 +412,14 @@ class GroundConjunction:
         self.positive = positive
         self.negative = negative
         self.numeric = numeric
-        self.positive_mask = mask_of(positive)
-        self.negative_mask = mask_of(negative)
+        mask = 0  # mask_of, inlined: conjunctions are made by the thousand
+        for fact in positive:
+            mask |= 1 << fact
+        self.positive_mask = mask
+        mask = 0
+        for fact in negative:
+            mask |= 1 << fact
+        self.negative_mask = mask
 
     @staticmethod
     def make(
@@ -472,8 +478,14 @@ class GroundEffect:
         self.add = add
         self.delete = delete
         self.numeric = numeric
-        self.add_mask = mask_of(add)
-        self.delete_mask = mask_of(delete)
+        mask = 0  # mask_of, inlined
+        for fact in add:
+            mask |= 1 << fact
+        self.add_mask = mask
+        mask = 0
+        for fact in delete:
+            mask |= 1 << fact
+        self.delete_mask = mask
 
     @staticmethod
     def make(
@@ -695,7 +707,7 @@ class SuccessorGenerator:
                     chosen = tuple(sorted(keys))
                 else:  # the two variables most actions are filed under
                     chosen = tuple(sorted(sorted(keys, key=lambda v: (-var_usage[v], v))[:2]))
-                values = tuple(keys[v] for v in chosen)
+                values = tuple(map(keys.__getitem__, chosen))
                 by_values.setdefault(chosen, {}).setdefault(values, []).append(index)
             elif action.precondition.positive:
                 positive = action.precondition.positive
