@@ -535,26 +535,47 @@ class _Reachability:
     def build(self) -> None:
         """Rules and effect templates, reused when an equal domain is grounded
         again with the same objects and the same fluent/static split (a session per
-        patient grounds the same compiled domain over and over)."""
+        patient grounds the same compiled domain over and over).
+
+        Looked up by the domain object's identity first; a domain equal to a cached one
+        (another parse of the same text) is compared by content once, then shares the
+        cached rules under its own identity."""
         ctx = self.ctx
-        key = (
+        split = (
             ctx.domain.name,
             ctx.fluent_predicates,
             ctx.fluent_functions,
             tuple(sorted(ctx.by_type.items())),
         )
+        key = (id(ctx.domain), *split)
         with _COMPILED_LOCK:
             cached = _COMPILED.get(key)
-            # by content: an equal domain (another parse of the same text) compiles the same
-            if cached is not None and (cached[0] is ctx.domain or cached[0] == ctx.domain):
+            if cached is None or cached[0] is not ctx.domain:
+                cached = next(
+                    (
+                        entry
+                        for entry_key, entry in _COMPILED.items()
+                        if entry_key[1:] == split and entry[0] == ctx.domain
+                    ),
+                    None,
+                )
+                if cached is not None:
+                    cached = (ctx.domain, *cached[1:])
+                    _COMPILED[key] = cached
+            if cached is not None:
                 _, self.rules, self.triggers, self.arming, self.effects = cached
                 _COMPILED.move_to_end(key)
+                self._trim()
                 return
         self._build()
         with _COMPILED_LOCK:
             _COMPILED[key] = (ctx.domain, self.rules, self.triggers, self.arming, self.effects)
-            while len(_COMPILED) > _COMPILED_KEPT:
-                _COMPILED.popitem(last=False)
+            self._trim()
+
+    @staticmethod
+    def _trim() -> None:
+        while len(_COMPILED) > _COMPILED_KEPT:
+            _COMPILED.popitem(last=False)
 
     def _build(self) -> None:
         ctx = self.ctx
