@@ -130,9 +130,9 @@ def _args_getter(terms: Sequence[str], names: Sequence[str]) -> _ArgsGetter:
         return _no_args
     if all(is_variable(t) for t in terms):
         positions = [names.index(t) for t in terms]
-        if len(positions) == 1:
+        if len(positions) == 1:  # a slice gives the 1-tuple without a Python call
             (only,) = positions
-            return lambda values: (values[only],)
+            return operator.itemgetter(slice(only, only + 1))  # type: ignore[return-value]
         return operator.itemgetter(*positions)  # type: ignore[return-value]
     parts = [(names.index(t), "") if is_variable(t) else (-1, t) for t in terms]
     return lambda values: tuple([values[i] if i >= 0 else t for i, t in parts])
