@@ -23,7 +23,9 @@ import tempfile
 import time
 from collections.abc import Callable
 from functools import partial
+from pathlib import Path
 
+from _common import RESULTS, machine_header, markdown_table, write_csv
 from hriplan.model import compile_task
 from hriplan.pddl.model import Domain, Problem
 from hriplan.pddl.parser import parse_domain, parse_problem
@@ -94,11 +96,18 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--repeats", type=int, default=15)
     parser.add_argument("--fresh", type=int, default=5, help="fresh processes per task")
+    parser.add_argument("--output", type=Path, default=RESULTS / "hri_speed")
     arguments = parser.parse_args()
     repeats = arguments.repeats
-    print("| task | plan | ground+search | parse+ground+search | first call, fresh process"
-          " | bar | Metric-FF (paper) | ratio |")
-    print("|---|---|---|---|---|---|---|---|")
+    lines = machine_header(
+        "HRI tasks: planning time against issue 2's bars",
+        f"python bench/hri_speed.py --repeats {repeats} --fresh {arguments.fresh}",
+    )
+    header = [
+        "task", "plan", "ground+search", "parse+ground+search", "first call, fresh process",
+        "bar", "Metric-FF (paper)", "ratio",
+    ]
+    rows: list[list[str]] = []
     for name, (metric_ff, bar) in REFERENCE.items():
         compiled = compile_task(name)
         domain_text = write_domain(compiled.domain)
@@ -110,13 +119,31 @@ def main() -> None:
         direct_ms = median_ms(partial(plan_compiled, compiled.domain, compiled.problem), repeats)
         text_ms = median_ms(partial(plan_text, domain_text, problem_text), repeats)
         cold_ms = fresh_ms(domain_text, problem_text, arguments.fresh)
-        reference = f"{metric_ff * 1000:.0f} ms" if metric_ff else "–"
-        ratio = f"{metric_ff * 1000 / text_ms:.1f}x" if metric_ff else "–"
-        bar_text = f"{bar * 1000:.0f} ms" if bar else "–"
-        print(
-            f"| {name} | {len(result.plan)}{'' if valid else ' INVALID'} | {direct_ms:.1f} ms"
-            f" | {text_ms:.1f} ms | {cold_ms:.1f} ms | {bar_text} | {reference} | {ratio} |"
-        )
+        row = [
+            name,
+            f"{len(result.plan)}{'' if valid else ' INVALID'}",
+            f"{direct_ms:.1f} ms",
+            f"{text_ms:.1f} ms",
+            f"{cold_ms:.1f} ms",
+            f"{bar * 1000:.0f} ms" if bar else "–",
+            f"{metric_ff * 1000:.0f} ms" if metric_ff else "–",
+            f"{metric_ff * 1000 / text_ms:.1f}x" if metric_ff else "–",
+        ]
+        print("| " + " | ".join(row) + " |", flush=True)
+        rows.append(row)
+    lines += [
+        "Medians of wall time. ground+search: on the problem the task compiler builds;",
+        "parse+ground+search: the problem parsed from its PDDL text each time (the general",
+        "domain parsed once, as in a running system): the in-process figure the bar is about;",
+        "first call: parse of domain and problem + ground + search in a fresh interpreter",
+        "(start-up and imports excluded). Ratio = Metric-FF (paper's Table 4, another",
+        "machine) / parse+ground+search.",
+        "",
+        *markdown_table(header, rows),
+    ]
+    arguments.output.with_suffix(".md").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    write_csv(arguments.output.with_suffix(".csv"), header, rows)
+    print(f"wrote {arguments.output}.md and .csv")
 
 
 if __name__ == "__main__":

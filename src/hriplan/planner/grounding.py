@@ -699,9 +699,15 @@ class _Reachability:
 
     def run(self) -> None:
         ctx = self.ctx
-        for key in ctx.static_atoms:
-            self.add_atom(key)
-        self.queue.clear()
+        # the static atoms go straight into their relations: they trigger nothing, they
+        # are all distinct, and no index exists yet
+        atoms_of = self.atoms_of
+        for predicate, args in ctx.static_atoms:
+            relation = atoms_of.get(predicate)
+            if relation is None:
+                atoms_of[predicate] = [args]
+            else:
+                relation.append(args)
         self.build()
         for key in ctx.fluent_init:
             self.add_atom(key)
@@ -710,7 +716,6 @@ class _Reachability:
         missing = [rule.missing for rule in self.rules]
         # a rule whose body has a static predicate without any true atom can never fire
         # (in a task that does not use, say, hints, the rules needing `hint ?l ?h`)
-        atoms_of = self.atoms_of
         for rule in self.rules:
             if any(
                 flag and predicate not in atoms_of
