@@ -1457,17 +1457,13 @@ class _Instantiator:
             tuple(dict.fromkeys(numeric)) if len(numeric) > 1 else tuple(numeric),
         )
 
-    def precondition(self, rule: Rule, args: tuple[str, ...], mapping: Mapping_) -> _Conj | None:
-        """The ground ``rule.residual`` (fluent atoms and fluent comparisons)."""
-        fast = rule.fast_residual
-        if fast is None:
-            fast = rule.fast_residual = self.compile_fast(rule.residual, rule.variable_names)
-        return self.fast_conjunct(fast, args, mapping)
-
     def action(self, rule: Rule, args: tuple[str, ...]) -> _Action | None:
         mapping = dict(zip(rule.variable_names, args, strict=True))
         # a reached instance satisfies the static part of its rule (see Rule.residual)
-        pre = self.precondition(rule, args, mapping)
+        fast = rule.fast_residual
+        if fast is None:
+            fast = rule.fast_residual = self.compile_fast(rule.residual, rule.variable_names)
+        pre = self.fast_conjunct(fast, args, mapping)
         if pre is None:
             return None
         action = self.ctx.domain.actions[rule.action_index]
@@ -1679,7 +1675,11 @@ def _finish(
         note(conj)
     noted_effects: dict[int, list[_Effect]] = {}
     for action in actions:
-        note(action.pre)
+        pre = action.pre  # note(pre), inlined: once per action
+        relevant_facts.update(pre.positive)
+        relevant_facts.update(pre.negative)
+        for cond in pre.numeric:
+            conditions[id(cond)] = cond
         if id(action.effects) not in noted_effects:
             noted_effects[id(action.effects)] = action.effects
             for eff in action.effects:

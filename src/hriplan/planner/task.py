@@ -841,6 +841,7 @@ class GroundTask:
         is called before each move after the first (it may raise to stop).
         """
         actions = self.actions
+        successors = self.successors or SuccessorGenerator(actions)
         values = list(state.values)
         facts, running = actions[first].apply_in_place(state.facts, values, state.values_hash)
         steps = [first]
@@ -852,7 +853,7 @@ class GroundTask:
             view._hash = None
             if self.is_goal(view):
                 break
-            applicable = self.applicable(view)
+            applicable = successors.applicable(view)
             if len(applicable) != 1:
                 break
             tick()
