@@ -93,9 +93,8 @@ def _ground_args(args: tuple[str, ...], mapping: Mapping_) -> tuple[str, ...]:
 
 
 _ArgsGetter = Callable[[tuple[str, ...]], tuple[str, ...]]
-_AtomGetter = tuple[AtomKey | None, str, int, _ArgsGetter]
-"""(the ground atom when the literal has no variable, else None; predicate; the position
-of its one argument when that is a variable, else -1; arguments getter)"""
+_AtomGetter = tuple[AtomKey | None, str, _ArgsGetter]
+"""(the ground atom when the literal has no variable, else None; predicate; arguments getter)"""
 
 
 @dataclass(frozen=True, slots=True)
@@ -755,10 +754,7 @@ class _Reachability:
         conditions = (
             None
             if template.condition is None
-            else tuple(
-                tuple(_static_literal(lit, names) for lit in conj)
-                for conj in template.static_condition
-            )
+            else _static_disjuncts(template.static_condition, names)
         )
         parts = tuple(
             (part.name, _args_getter(part.args, names))
@@ -949,6 +945,13 @@ def _static_literal(
     if kind in (_EQ, _NEQ):
         return kind, name, _args_getter((name, terms[0]), names), literal
     return kind, name, _args_getter(terms, names), literal
+
+
+def _static_disjuncts(
+    disjuncts: Sequence[Sequence[CompiledLiteral]], names: Sequence[str]
+) -> tuple[tuple[tuple[int, str, _ArgsGetter, CompiledLiteral], ...], ...]:
+    """Disjuncts of static literals with their arguments getters (see static_disjunction)."""
+    return tuple(tuple(_static_literal(lit, names) for lit in conj) for conj in disjuncts)
 
 
 def _types_allowed(binding: Mapping_, allowed: dict[str, frozenset[str]]) -> bool:
@@ -1271,13 +1274,10 @@ class _Instantiator:
         parts, constant, op = linear
         weights: dict[int, float] = {}
         static_values = self.ctx.static_values
-        var_ids = self.var_ids
         for function, getter, weight, fluent in parts:
             key = (function, getter(args))
             if fluent:
-                var = var_ids.get(key)
-                if var is None:
-                    var = var_ids[key] = len(var_ids)
+                var = self.var(key)
                 weights[var] = weights.get(var, 0.0) + weight
             else:
                 value = static_values.get(key)
@@ -1387,8 +1387,7 @@ class _Instantiator:
                 numeric.append((cmp, _args_getter(self._variables(cmp), names), linear))
             else:
                 constant = None if any(is_variable(t) for t in terms) else (name, terms)
-                single = names.index(terms[0]) if len(terms) == 1 and constant is None else -1
-                groups[kind].append((constant, name, single, _args_getter(terms, names)))
+                groups[kind].append((constant, name, _args_getter(terms, names)))
         return _FastConj(
             tuple(groups[_FLUENT_POS]),
             tuple(groups[_FLUENT_NEG]),
@@ -1404,12 +1403,12 @@ class _Instantiator:
         """:meth:`conjunct` of compiled literals (see :meth:`compile_fast`), ground from
         an argument tuple (``mapping`` is the same binding, for comparisons not yet seen)."""
         static_atoms = self.ctx.static_atoms
-        for constant, name, single, getter in fast.static_pos:
-            key = constant or ((name, (args[single],)) if single >= 0 else (name, getter(args)))
+        for constant, name, getter in fast.static_pos:
+            key = constant or (name, getter(args))
             if key not in static_atoms:
                 return None
-        for constant, name, single, getter in fast.static_neg:
-            key = constant or ((name, (args[single],)) if single >= 0 else (name, getter(args)))
+        for constant, name, getter in fast.static_neg:
+            key = constant or (name, getter(args))
             if key in static_atoms:
                 return None
         for getter, equal in fast.equalities:
@@ -1418,8 +1417,8 @@ class _Instantiator:
                 return None
         fact_ids = self.fact_ids
         positive: list[int] = []
-        for constant, name, single, getter in fast.fluent_pos:
-            key = constant or ((name, (args[single],)) if single >= 0 else (name, getter(args)))
+        for constant, name, getter in fast.fluent_pos:
+            key = constant or (name, getter(args))
             index = fact_ids.get(key)
             if index is None:
                 return None
@@ -1444,8 +1443,8 @@ class _Instantiator:
                 if outcome is not True:
                     numeric.append(outcome)  # type: ignore[arg-type]
         negative: list[int] = []
-        for constant, name, single, getter in fast.fluent_neg:
-            key = constant or ((name, (args[single],)) if single >= 0 else (name, getter(args)))
+        for constant, name, getter in fast.fluent_neg:
+            key = constant or (name, getter(args))
             index = fact_ids.get(key)
             if index is not None:
                 negative.append(index)
@@ -1506,10 +1505,7 @@ class _Instantiator:
                 for conj in template.condition
                 for lit in conj
             ):
-                static = tuple(
-                    tuple(_static_literal(lit, names) for lit in conj)
-                    for conj in template.condition
-                )
+                static = _static_disjuncts(template.condition, names)
             fast = template.fast = _FastEffect(condition, static, parts)
         return fast
 
@@ -1546,15 +1542,11 @@ class _Instantiator:
                                 continue
                             target = self._conditional_target(ground, conditional)
                     assert target is not None
-                    var_ids = self.var_ids
                     for kind, name, getter, op, value, constant in fast.parts:
                         if kind == "num":
                             assert value is not None
                             ground_value = constant or self.cached_expression(value, mapping)
-                            key = (name, getter(args))
-                            var = var_ids.get(key)
-                            if var is None:
-                                var = var_ids[key] = len(var_ids)
+                            var = self.var((name, getter(args)))
                             target.numeric.append(NumericAssignment(var, op, ground_value))  # type: ignore[arg-type]
                             if (
                                 target is unconditional

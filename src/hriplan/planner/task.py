@@ -412,14 +412,8 @@ class GroundConjunction:
         self.positive = positive
         self.negative = negative
         self.numeric = numeric
-        mask = 0  # mask_of, inlined: conjunctions are made by the thousand
-        for fact in positive:
-            mask |= 1 << fact
-        self.positive_mask = mask
-        mask = 0
-        for fact in negative:
-            mask |= 1 << fact
-        self.negative_mask = mask
+        self.positive_mask = mask_of(positive)
+        self.negative_mask = mask_of(negative)
 
     @staticmethod
     def make(
@@ -478,14 +472,8 @@ class GroundEffect:
         self.add = add
         self.delete = delete
         self.numeric = numeric
-        mask = 0  # mask_of, inlined
-        for fact in add:
-            mask |= 1 << fact
-        self.add_mask = mask
-        mask = 0
-        for fact in delete:
-            mask |= 1 << fact
-        self.delete_mask = mask
+        self.add_mask = mask_of(add)
+        self.delete_mask = mask_of(delete)
 
     @staticmethod
     def make(
@@ -576,29 +564,26 @@ class GroundAction:
     def applicable(self, state: State) -> bool:
         return self.precondition.holds(state)
 
+    def _changes(self, state: State) -> tuple[int, Sequence[NumericAssignment]]:
+        """The facts after the action and the assignments it makes in ``state``."""
+        if not self.conditional:
+            return (state.facts & self.keep_mask) | self.effect.add_mask, self.effect.numeric
+        add = self.effect.add_mask
+        delete = self.effect.delete_mask
+        assignments = list(self.effect.numeric)
+        for conditional in self.conditional:
+            if conditional.fires(state):
+                add |= conditional.add_mask
+                delete |= conditional.delete_mask
+                assignments.extend(conditional.numeric)
+        return (state.facts & ~delete) | add, assignments
+
     def apply(self, state: State) -> State:
         """The successor state (PDDL 2.1: every condition and right-hand side reads ``state``)."""
-        facts = state.facts
+        new_facts, assignments = self._changes(state)
+        if not assignments:
+            return State(new_facts, state.values, state._values_hash)
         values = state.values
-        numeric = self.effect.numeric
-        if not self.conditional:
-            new_facts = (facts & self.keep_mask) | self.effect.add_mask
-            if not numeric:
-                return State(new_facts, values, state._values_hash)
-            assignments: Sequence[NumericAssignment] = numeric
-        else:
-            add = self.effect.add_mask
-            delete = self.effect.delete_mask
-            collected = list(numeric)
-            for conditional in self.conditional:
-                if conditional.fires(state):
-                    add |= conditional.add_mask
-                    delete |= conditional.delete_mask
-                    collected.extend(conditional.numeric)
-            new_facts = (facts & ~delete) | add
-            if not collected:
-                return State(new_facts, values, state._values_hash)
-            assignments = collected
         new_values = list(values)
         running = state.values_hash  # computed once for a fresh state, then kept up to date
         for assignment in assignments:
@@ -615,26 +600,9 @@ class GroundAction:
         Every right-hand side and condition still reads the values before the action
         (the new values are computed first, then written).
         """
-        numeric = self.effect.numeric
-        if not self.conditional:
-            new_facts = (facts & self.keep_mask) | self.effect.add_mask
-            if not numeric:
-                return new_facts, running
-            assignments: Sequence[NumericAssignment] = numeric
-        else:
-            before = State(facts, values)  # type: ignore[arg-type]  # read-only view
-            add = self.effect.add_mask
-            delete = self.effect.delete_mask
-            collected = list(numeric)
-            for conditional in self.conditional:
-                if conditional.fires(before):
-                    add |= conditional.add_mask
-                    delete |= conditional.delete_mask
-                    collected.extend(conditional.numeric)
-            new_facts = (facts & ~delete) | add
-            if not collected:
-                return new_facts, running
-            assignments = collected
+        new_facts, assignments = self._changes(State(facts, values))  # type: ignore[arg-type]
+        if not assignments:
+            return new_facts, running
         if len(assignments) == 1:
             (assignment,) = assignments
             var = assignment.var
@@ -850,7 +818,6 @@ class GroundTask:
         view = State(facts, values)  # type: ignore[arg-type]  # read-only view
         while True:
             view.facts = facts
-            view._hash = None
             if self.is_goal(view):
                 break
             applicable = successors.applicable(view)
