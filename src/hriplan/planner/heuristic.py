@@ -95,6 +95,7 @@ class Evaluation:
 
 
 _DEAD_END = Evaluation(INFINITY, (), ())
+_AT_GOAL = Evaluation(0.0, (), ())
 
 
 def _split(cond: NumericCondition) -> list[tuple[NumExpr, bool]]:
@@ -321,250 +322,19 @@ class RelaxedPlanHeuristic:
     def evaluate(self, state: State) -> Evaluation:
         """Relaxed plan for ``state`` (``value`` is infinite on a relaxed dead end)."""
         self.evaluations += 1
-        facts, values = state.facts, state.values
-        n_props = self.n_props
-        level = [INFINITY] * n_props
-        done = bytearray(n_props)
-        supporter = [-1] * n_props
-        repetitions: dict[int, int] = {}
-        counter = self.pre_count[:]
-        actions = self.actions
-        ra_level = [INFINITY] * len(actions)
-        frontier: list[int] = []
-        bits = facts
-        while bits:
-            low = bits & -bits
-            frontier.append(low.bit_length() - 1)
-            bits ^= low
-        for fact, prop in self.negative_list:
-            if not facts >> fact & 1:
-                frontier.append(prop)
-        families = self.families
-        n_families = len(families)
-        family_value = [0.0] * n_families
-        cursor = [0] * n_families
-        for index, family in enumerate(families):
-            value = family.expr.evaluate(values)
-            family_value[index] = value
-            position = 0
-            constants = family.constants
-            stricts = family.stricts
-            members = family.members
-            size = len(members)
-            while position < size:
-                total = value + constants[position]
-                if total > 0 or (total == 0 and not stricts[position]):
-                    frontier.append(members[position])
-                    position += 1
-                else:
-                    break
-            cursor[index] = position
-        for p in frontier:
-            level[p] = 0
-            done[p] = 1
-        goal_prop = self.goal_prop
-        if done[goal_prop]:
-            return Evaluation(0, (), ())
+        exploration = _Exploration(self, state)
+        if exploration.done[self.goal_prop]:
+            return _AT_GOAL
+        if not exploration.explore():
+            return _DEAD_END
+        return self._extract(exploration)
 
-        pre_of = self.pre_of
-        # a bucket queue: levels are whole numbers, so one list per level replaces a heap
-        # of (level, prop) pairs; a heap of the levels themselves (numeric repetitions make
-        # them sparse) says which comes next; within a level, entries are taken in
-        # ascending order, as from the heap of pairs
-        buckets: dict[int, list[int]] = {1: []}
-        levels_ahead: list[int] = [1]
-        increment_front: list[list[tuple[float, float, int]]] = [[] for _ in range(n_families)]
-        assign_front: list[list[tuple[float, int, int]]] = [[] for _ in range(n_families)]
-        scheduled = [INFINITY] * n_families
-        level0_actions: list[int] = []
-
-        def best_for(index: int, position: int) -> tuple[float, int, int]:
-            """(level, relaxed action, repetitions) achieving member ``position`` of a family."""
-            family = families[index]
-            gap = -(family_value[index] + family.constants[position])
-            strict = family.stricts[position]
-            best = (INFINITY, -1, 0)
-            for at, delta, ra_index in increment_front[index]:
-                reps = _repetitions(gap, delta, strict)
-                if at + reps < best[0]:
-                    best = (at + reps, ra_index, reps)
-            for at, bound, ra_index in assign_front[index]:
-                if bound > position and at + 1 < best[0]:
-                    best = (at + 1, ra_index, 1)
-            return best
-
-        def schedule(index: int) -> None:
-            family = families[index]
-            position = cursor[index]
-            members = family.members
-            while position < len(members) and done[members[position]]:
-                position += 1
-            cursor[index] = position
-            if position >= len(members):
-                return
-            at = best_for(index, position)[0]
-            if at < scheduled[index]:
-                scheduled[index] = at
-                push(int(at), n_props + index)
-
-        def push(at: int, item: int) -> None:
-            found = buckets.get(at)
-            if found is None:
-                buckets[at] = [item]
-                heapq.heappush(levels_ahead, at)
-            else:
-                found.append(item)
-
-        ra_adds = self.ra_adds
-        ra_numeric = self.ra_numeric
-
-        def fire(ra_index: int, at: float) -> None:
-            ra_level[ra_index] = at
-            if at == 0:
-                level0_actions.append(ra_index)
-            nxt = at + 1
-            for q in ra_adds[ra_index]:
-                if level[q] > nxt:
-                    level[q] = nxt
-                    supporter[q] = ra_index
-                    push(int(nxt), q)
-            if ra_numeric[ra_index]:
-                fire_numeric(ra_index, at, nxt)
-
-        def fire_numeric(ra_index: int, at: float, nxt: float) -> None:
-            ra = actions[ra_index]
-            for index, delta in ra.increments:
-                front = increment_front[index]
-                if not front or delta > front[-1][1]:
-                    front.append((at, delta, ra_index))
-                    schedule(index)
-            for index, value in ra.assignments:
-                family = families[index]
-                bound = _satisfied_prefix(family, value)
-                front_a = assign_front[index]
-                if bound > cursor[index] and (not front_a or bound > front_a[-1][1]):
-                    front_a.append((at, bound, ra_index))
-                    schedule(index)
-            if ra.dynamic:
-                effect = ra.effect
-                assert effect is not None
-                changed = list(values)
-                for assignment in effect.numeric:
-                    changed[assignment.var] = assignment.new_value(changed[assignment.var], values)
-                for index in ra.dynamic:
-                    family = families[index]
-                    before = family_value[index]
-                    after = family.expr.evaluate(changed)
-                    delta = after - before
-                    members = family.members
-                    for position in range(cursor[index], len(members)):
-                        q = members[position]
-                        if done[q] or level[q] <= nxt:
-                            continue
-                        gap = -(before + family.constants[position])
-                        reps = (
-                            _repetitions(gap, delta, family.stricts[position]) if delta > 0 else 1
-                        )
-                        if level[q] > at + reps:
-                            level[q] = at + reps
-                            supporter[q] = ra_index
-                            repetitions[q] = reps
-                            push(int(at + reps), q)
-
-        def reached(p: int, at: float) -> None:
-            done[p] = 1
-            for ra_index in pre_of[p]:
-                remaining = counter[ra_index] - 1
-                counter[ra_index] = remaining
-                if not remaining:
-                    fire(ra_index, at)
-
-        for ra_index in self.no_pre:
-            fire(ra_index, 0)
-        for p in frontier:
-            for ra_index in pre_of[p]:
-                counter[ra_index] -= 1
-                if counter[ra_index] == 0:
-                    fire(ra_index, 0)
-        family_of_prop = self.family_of_prop
-        current = 0
-        bucket: list[int] = []
-        next_bucket = buckets[1]
-        following = 1
-        following_unlisted = False  # next_bucket made here, its level not in levels_ahead yet
-        position_in_bucket = 0
-        while not done[goal_prop]:
-            if position_in_bucket >= len(bucket):
-                if following_unlisted:
-                    if next_bucket:
-                        heapq.heappush(levels_ahead, following)
-                    else:
-                        del buckets[following]
-                if not levels_ahead:
-                    return _DEAD_END
-                current = heapq.heappop(levels_ahead)
-                bucket = buckets.pop(current)
-                bucket.sort()
-                position_in_bucket = 0
-                following = current + 1
-                found = buckets.get(following)
-                following_unlisted = found is None
-                if found is None:
-                    found = buckets[following] = []
-                next_bucket = found
-                continue
-            p = bucket[position_in_bucket]
-            position_in_bucket += 1
-            if p >= n_props:
-                index = p - n_props
-                if scheduled[index] != current:
-                    continue
-                scheduled[index] = INFINITY
-                position = cursor[index]
-                members = families[index].members
-                if position < len(members) and not done[members[position]]:
-                    at, ra_index, reps = best_for(index, position)
-                    if at <= current:
-                        q = members[position]
-                        if level[q] > current or supporter[q] < 0:
-                            level[q] = current
-                            supporter[q] = ra_index
-                            repetitions[q] = reps
-                        cursor[index] = position + 1
-                        reached(q, current)
-                schedule(index)
-                continue
-            if done[p] or current > level[p]:
-                continue
-            # reached(p, current) with fire() inlined: the hot loop of an evaluation
-            done[p] = 1
-            nxt = current + 1
-            for ra_index in pre_of[p]:
-                remaining = counter[ra_index] - 1
-                counter[ra_index] = remaining
-                if not remaining:
-                    ra_level[ra_index] = current
-                    for q in ra_adds[ra_index]:
-                        if level[q] > nxt:
-                            level[q] = nxt
-                            supporter[q] = ra_index
-                            next_bucket.append(q)
-                    if ra_numeric[ra_index]:
-                        fire_numeric(ra_index, current, nxt)
-            family_index = family_of_prop[p]
-            if family_index >= 0:
-                schedule(family_index)
-        return self._extract(level, supporter, repetitions, ra_level, level0_actions, values)
-
-    def _extract(
-        self,
-        level: list[float],
-        supporter: list[int],
-        repetitions: dict[int, int],
-        ra_level: list[float],
-        level0_actions: list[int],
-        values: Sequence[float],
-    ) -> Evaluation:
+    def _extract(self, exploration: _Exploration) -> Evaluation:
+        level = exploration.level
+        supporter = exploration.supporter
+        repetitions = exploration.repetitions
+        ra_level = exploration.ra_level
+        values = exploration.values
         actions = self.actions
         achievers = self.achievers
         prop_family = self.prop_family
@@ -617,7 +387,7 @@ class RelaxedPlanHeuristic:
             if fp is not None and subgoal_positions.get(fp[0], 1 << 60) > fp[1]:
                 subgoal_positions[fp[0]] = fp[1]
         helpful: set[int] = set()
-        for ra_index in level0_actions:
+        for ra_index in exploration.level0_actions:
             ra = actions[ra_index]
             if ra.parent < 0 or ra.parent in helpful:
                 continue
@@ -641,6 +411,306 @@ class RelaxedPlanHeuristic:
             (parent, counts[parent]) for parent in sorted(counts, key=lambda a: (order[a], a))
         )
         return Evaluation(value, tuple(sorted(helpful)), plan)
+
+
+class _Exploration:
+    """One evaluation's relaxed exploration: the per-state tables and the level queue.
+
+    A class rather than closures inside ``evaluate``: compiled with mypyc, nested
+    functions share one environment object that refers to them, a reference cycle that
+    would leave every evaluation's tables to the (paused) cyclic collector."""
+
+    __slots__ = (
+        "actions",
+        "assign_front",
+        "buckets",
+        "counter",
+        "cursor",
+        "done",
+        "families",
+        "family_value",
+        "goal_prop",
+        "heuristic",
+        "increment_front",
+        "level",
+        "level0_actions",
+        "levels_ahead",
+        "n_props",
+        "ra_adds",
+        "ra_level",
+        "ra_numeric",
+        "repetitions",
+        "scheduled",
+        "supporter",
+        "values",
+    )
+
+    def __init__(self, heuristic: RelaxedPlanHeuristic, state: State) -> None:
+        facts, values = state.facts, state.values
+        self.heuristic = heuristic
+        self.values = values
+        n_props = heuristic.n_props
+        self.n_props = n_props
+        level = [INFINITY] * n_props
+        done = bytearray(n_props)
+        self.level = level
+        self.done = done
+        self.supporter = [-1] * n_props
+        self.repetitions: dict[int, int] = {}
+        self.counter = heuristic.pre_count[:]
+        self.actions = heuristic.actions
+        self.ra_level = [INFINITY] * len(heuristic.actions)
+        self.ra_adds = heuristic.ra_adds
+        self.ra_numeric = heuristic.ra_numeric
+        self.goal_prop = heuristic.goal_prop
+        self.level0_actions: list[int] = []
+        frontier: list[int] = []
+        bits = facts
+        while bits:
+            low = bits & -bits
+            frontier.append(low.bit_length() - 1)
+            bits ^= low
+        for fact, prop in heuristic.negative_list:
+            if not facts >> fact & 1:
+                frontier.append(prop)
+        families = heuristic.families
+        self.families = families
+        n_families = len(families)
+        family_value = [0.0] * n_families
+        cursor = [0] * n_families
+        for index, family in enumerate(families):
+            value = family.expr.evaluate(values)
+            family_value[index] = value
+            position = 0
+            constants = family.constants
+            stricts = family.stricts
+            members = family.members
+            size = len(members)
+            while position < size:
+                total = value + constants[position]
+                if total > 0 or (total == 0 and not stricts[position]):
+                    frontier.append(members[position])
+                    position += 1
+                else:
+                    break
+            cursor[index] = position
+        self.family_value = family_value
+        self.cursor = cursor
+        for p in frontier:
+            level[p] = 0
+            done[p] = 1
+        # a bucket queue: levels are whole numbers, so one list per level replaces a heap
+        # of (level, prop) pairs; a heap of the levels themselves (numeric repetitions make
+        # them sparse) says which comes next; within a level, entries are taken in
+        # ascending order, as from the heap of pairs
+        self.buckets: dict[int, list[int]] = {1: []}
+        self.levels_ahead: list[int] = [1]
+        self.increment_front: list[list[tuple[float, float, int]]] = [
+            [] for _ in range(n_families)
+        ]
+        self.assign_front: list[list[tuple[float, int, int]]] = [[] for _ in range(n_families)]
+        self.scheduled = [INFINITY] * n_families
+        if done[self.goal_prop]:
+            return
+        pre_of = heuristic.pre_of
+        counter = self.counter
+        for ra_index in heuristic.no_pre:
+            self.fire(ra_index, 0)
+        for p in frontier:
+            for ra_index in pre_of[p]:
+                counter[ra_index] -= 1
+                if counter[ra_index] == 0:
+                    self.fire(ra_index, 0)
+
+    def best_for(self, index: int, position: int) -> tuple[float, int, int]:
+        """(level, relaxed action, repetitions) achieving member ``position`` of a family."""
+        family = self.families[index]
+        gap = -(self.family_value[index] + family.constants[position])
+        strict = family.stricts[position]
+        best = (INFINITY, -1, 0)
+        for at, delta, ra_index in self.increment_front[index]:
+            reps = _repetitions(gap, delta, strict)
+            if at + reps < best[0]:
+                best = (at + reps, ra_index, reps)
+        for at, bound, ra_index in self.assign_front[index]:
+            if bound > position and at + 1 < best[0]:
+                best = (at + 1, ra_index, 1)
+        return best
+
+    def schedule(self, index: int) -> None:
+        """Queue the family's easiest unreached member at the level it can be reached."""
+        members = self.families[index].members
+        done = self.done
+        position = self.cursor[index]
+        while position < len(members) and done[members[position]]:
+            position += 1
+        self.cursor[index] = position
+        if position >= len(members):
+            return
+        at = self.best_for(index, position)[0]
+        if at < self.scheduled[index]:
+            self.scheduled[index] = at
+            self.push(int(at), self.n_props + index)
+
+    def push(self, at: int, item: int) -> None:
+        found = self.buckets.get(at)
+        if found is None:
+            self.buckets[at] = [item]
+            heapq.heappush(self.levels_ahead, at)
+        else:
+            found.append(item)
+
+    def fire(self, ra_index: int, at: float) -> None:
+        """The relaxed action becomes applicable at level ``at``."""
+        self.ra_level[ra_index] = at
+        if at == 0:
+            self.level0_actions.append(ra_index)
+        nxt = at + 1
+        level = self.level
+        supporter = self.supporter
+        for q in self.ra_adds[ra_index]:
+            if level[q] > nxt:
+                level[q] = nxt
+                supporter[q] = ra_index
+                self.push(int(nxt), q)
+        if self.ra_numeric[ra_index]:
+            self.fire_numeric(ra_index, at, nxt)
+
+    def fire_numeric(self, ra_index: int, at: float, nxt: float) -> None:
+        ra = self.actions[ra_index]
+        for index, delta in ra.increments:
+            front = self.increment_front[index]
+            if not front or delta > front[-1][1]:
+                front.append((at, delta, ra_index))
+                self.schedule(index)
+        for index, value in ra.assignments:
+            bound = _satisfied_prefix(self.families[index], value)
+            front_a = self.assign_front[index]
+            if bound > self.cursor[index] and (not front_a or bound > front_a[-1][1]):
+                front_a.append((at, bound, ra_index))
+                self.schedule(index)
+        if ra.dynamic:
+            effect = ra.effect
+            assert effect is not None
+            values = self.values
+            changed = list(values)
+            for assignment in effect.numeric:
+                changed[assignment.var] = assignment.new_value(changed[assignment.var], values)
+            done = self.done
+            level = self.level
+            for index in ra.dynamic:
+                family = self.families[index]
+                before = self.family_value[index]
+                delta = family.expr.evaluate(changed) - before
+                members = family.members
+                for position in range(self.cursor[index], len(members)):
+                    q = members[position]
+                    if done[q] or level[q] <= nxt:
+                        continue
+                    gap = -(before + family.constants[position])
+                    reps = _repetitions(gap, delta, family.stricts[position]) if delta > 0 else 1
+                    if level[q] > at + reps:
+                        level[q] = at + reps
+                        self.supporter[q] = ra_index
+                        self.repetitions[q] = reps
+                        self.push(int(at + reps), q)
+
+    def reached(self, p: int, at: float) -> None:
+        self.done[p] = 1
+        counter = self.counter
+        for ra_index in self.heuristic.pre_of[p]:
+            remaining = counter[ra_index] - 1
+            counter[ra_index] = remaining
+            if not remaining:
+                self.fire(ra_index, at)
+
+    def explore(self) -> bool:
+        """Run the relaxation level by level until the goal is reached (True) or the
+        queue runs dry (False: a relaxed dead end)."""
+        n_props = self.n_props
+        done = self.done
+        level = self.level
+        supporter = self.supporter
+        counter = self.counter
+        ra_level = self.ra_level
+        ra_adds = self.ra_adds
+        ra_numeric = self.ra_numeric
+        pre_of = self.heuristic.pre_of
+        family_of_prop = self.heuristic.family_of_prop
+        families = self.families
+        cursor = self.cursor
+        scheduled = self.scheduled
+        buckets = self.buckets
+        levels_ahead = self.levels_ahead
+        goal_prop = self.goal_prop
+        current = 0
+        bucket: list[int] = []
+        next_bucket = buckets[1]
+        following = 1
+        following_unlisted = False  # next_bucket made here, its level not in levels_ahead yet
+        position_in_bucket = 0
+        while not done[goal_prop]:
+            if position_in_bucket >= len(bucket):
+                if following_unlisted:
+                    if next_bucket:
+                        heapq.heappush(levels_ahead, following)
+                    else:
+                        del buckets[following]
+                if not levels_ahead:
+                    return False
+                current = heapq.heappop(levels_ahead)
+                bucket = buckets.pop(current)
+                bucket.sort()
+                position_in_bucket = 0
+                following = current + 1
+                found = buckets.get(following)
+                following_unlisted = found is None
+                if found is None:
+                    found = buckets[following] = []
+                next_bucket = found
+                continue
+            p = bucket[position_in_bucket]
+            position_in_bucket += 1
+            if p >= n_props:
+                index = p - n_props
+                if scheduled[index] != current:
+                    continue
+                scheduled[index] = INFINITY
+                position = cursor[index]
+                members = families[index].members
+                if position < len(members) and not done[members[position]]:
+                    at, ra_index, reps = self.best_for(index, position)
+                    if at <= current:
+                        q = members[position]
+                        if level[q] > current or supporter[q] < 0:
+                            level[q] = current
+                            supporter[q] = ra_index
+                            self.repetitions[q] = reps
+                        cursor[index] = position + 1
+                        self.reached(q, current)
+                self.schedule(index)
+                continue
+            if done[p] or current > level[p]:
+                continue
+            # reached(p, current) with fire() inlined: the hot loop of an evaluation
+            done[p] = 1
+            nxt = current + 1
+            for ra_index in pre_of[p]:
+                remaining = counter[ra_index] - 1
+                counter[ra_index] = remaining
+                if not remaining:
+                    ra_level[ra_index] = current
+                    for q in ra_adds[ra_index]:
+                        if level[q] > nxt:
+                            level[q] = nxt
+                            supporter[q] = ra_index
+                            next_bucket.append(q)
+                    if ra_numeric[ra_index]:
+                        self.fire_numeric(ra_index, current, nxt)
+            family_index = family_of_prop[p]
+            if family_index >= 0:
+                self.schedule(family_index)
+        return True
 
 
 def _satisfied_prefix(family: _Family, value: float) -> int:

@@ -36,14 +36,14 @@ from hriplan.errors import HriplanError
 NATIVE_MODULES: tuple[str, ...] = (
     "hriplan.planner.task",
     "hriplan.planner.grounding",
+    "hriplan.planner.heuristic",
     "hriplan.planner.search",
 )
 """The modules compiled, in dependency order (each imports only the ones before it).
 
-Not the heuristic: its evaluation is written with nested functions, and compiled, each
-closure forms a reference cycle with its environment, so every evaluation's tables would
-be garbage that only the collector (paused while planning) frees: 0.8 GB after 20 s of
-search on depots/pfile6."""
+They are written so that compiled code makes no reference cycles on hot paths (no nested
+functions: mypyc gives them one environment object that refers back to them), since the
+cyclic collector is paused while planning."""
 
 _PACKAGE_ROOT = Path(__file__).resolve().parents[2]
 """The folder holding the ``hriplan`` package (``src/`` in a checkout)."""
