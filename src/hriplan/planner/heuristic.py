@@ -51,6 +51,11 @@ from hriplan.planner.task import (
 )
 
 INFINITY = math.inf
+_UNREACHED = 1 << 40
+_BYTE_BITS: tuple[tuple[int, ...], ...] = tuple(
+    tuple(bit for bit in range(8) if byte >> bit & 1) for byte in range(256)
+)
+"""The level of a proposition or relaxed action not reached (levels are whole numbers)."""
 _EPSILON = 1e-9
 
 
@@ -339,12 +344,12 @@ class RelaxedPlanHeuristic:
         achievers = self.achievers
         prop_family = self.prop_family
         counts: dict[int, int] = {}
-        order: dict[int, float] = {}
+        order: dict[int, int] = {}
         goal_prop = self.goal_prop
         # FF's extraction, from the top layer down: each subgoal is achieved by its
         # easiest achiever one layer below (the smallest sum of precondition levels;
         # the lowest index on ties), whose preconditions become subgoals
-        layers: dict[int, list[int]] = {int(level[goal_prop]): [goal_prop]}
+        layers: dict[int, list[int]] = {level[goal_prop]: [goal_prop]}
         queued = {goal_prop}
         subgoals: set[int] = set()
         while layers:
@@ -357,10 +362,10 @@ class RelaxedPlanHeuristic:
                 ra_index = supporter[p]
                 if p not in repetitions and p not in prop_family:
                     below = level[p] - 1
-                    best = INFINITY
+                    best = _UNREACHED
                     for candidate in achievers[p]:
                         if ra_level[candidate] == below:
-                            difficulty = 0.0
+                            difficulty = 0
                             for q in actions[candidate].pre:
                                 difficulty += level[q]
                             if difficulty < best:
@@ -372,12 +377,12 @@ class RelaxedPlanHeuristic:
                     if counts.get(ra.parent, 0) < reps:
                         counts[ra.parent] = reps
                     at = ra_level[ra_index]
-                    if order.get(ra.parent, INFINITY) > at:
+                    if order.get(ra.parent, _UNREACHED) > at:
                         order[ra.parent] = at
                 for q in ra.pre:
                     if level[q] > 0 and q not in queued:
                         queued.add(q)
-                        layers.setdefault(int(level[q]), []).append(q)
+                        layers.setdefault(level[q], []).append(q)
         value = float(sum(counts.values()))
         if self.goal_members:
             value += self._goal_interference(counts, values)
@@ -451,25 +456,27 @@ class _Exploration:
         self.values = values
         n_props = heuristic.n_props
         self.n_props = n_props
-        level = [INFINITY] * n_props
-        done = bytearray(n_props)
+        level = [_UNREACHED] * n_props
+        done = [False] * n_props
         self.level = level
         self.done = done
-        self.supporter = [-1] * n_props
+        self.supporter = [-1] * n_props  # numeric propositions only: the others get
+        # their easiest achiever when the relaxed plan is extracted
         self.repetitions: dict[int, int] = {}
         self.counter = heuristic.pre_count[:]
         self.actions = heuristic.actions
-        self.ra_level = [INFINITY] * len(heuristic.actions)
+        self.ra_level = [_UNREACHED] * len(heuristic.actions)
         self.ra_adds = heuristic.ra_adds
         self.ra_numeric = heuristic.ra_numeric
         self.goal_prop = heuristic.goal_prop
         self.level0_actions: list[int] = []
         frontier: list[int] = []
-        bits = facts
-        while bits:
-            low = bits & -bits
-            frontier.append(low.bit_length() - 1)
-            bits ^= low
+        base = 0
+        for byte in facts.to_bytes((facts.bit_length() + 7) // 8, "little"):
+            if byte:
+                for offset in _BYTE_BITS[byte]:
+                    frontier.append(base + offset)
+            base += 8
         for fact, prop in heuristic.negative_list:
             if not facts >> fact & 1:
                 frontier.append(prop)
@@ -498,18 +505,18 @@ class _Exploration:
         self.cursor = cursor
         for p in frontier:
             level[p] = 0
-            done[p] = 1
+            done[p] = True
         # a bucket queue: levels are whole numbers, so one list per level replaces a heap
         # of (level, prop) pairs; a heap of the levels themselves (numeric repetitions make
         # them sparse) says which comes next; within a level, entries are taken in
         # ascending order, as from the heap of pairs
         self.buckets: dict[int, list[int]] = {1: []}
         self.levels_ahead: list[int] = [1]
-        self.increment_front: list[list[tuple[float, float, int]]] = [
+        self.increment_front: list[list[tuple[int, float, int]]] = [
             [] for _ in range(n_families)
         ]
-        self.assign_front: list[list[tuple[float, int, int]]] = [[] for _ in range(n_families)]
-        self.scheduled = [INFINITY] * n_families
+        self.assign_front: list[list[tuple[int, int, int]]] = [[] for _ in range(n_families)]
+        self.scheduled = [_UNREACHED] * n_families
         if done[self.goal_prop]:
             return
         pre_of = heuristic.pre_of
@@ -518,16 +525,17 @@ class _Exploration:
             self.fire(ra_index, 0)
         for p in frontier:
             for ra_index in pre_of[p]:
-                counter[ra_index] -= 1
-                if counter[ra_index] == 0:
+                remaining = counter[ra_index] - 1
+                counter[ra_index] = remaining
+                if not remaining:
                     self.fire(ra_index, 0)
 
-    def best_for(self, index: int, position: int) -> tuple[float, int, int]:
+    def best_for(self, index: int, position: int) -> tuple[int, int, int]:
         """(level, relaxed action, repetitions) achieving member ``position`` of a family."""
         family = self.families[index]
         gap = -(self.family_value[index] + family.constants[position])
         strict = family.stricts[position]
-        best = (INFINITY, -1, 0)
+        best = (_UNREACHED, -1, 0)
         for at, delta, ra_index in self.increment_front[index]:
             reps = _repetitions(gap, delta, strict)
             if at + reps < best[0]:
@@ -550,7 +558,7 @@ class _Exploration:
         at = self.best_for(index, position)[0]
         if at < self.scheduled[index]:
             self.scheduled[index] = at
-            self.push(int(at), self.n_props + index)
+            self.push(at, self.n_props + index)
 
     def push(self, at: int, item: int) -> None:
         found = self.buckets.get(at)
@@ -560,23 +568,21 @@ class _Exploration:
         else:
             found.append(item)
 
-    def fire(self, ra_index: int, at: float) -> None:
+    def fire(self, ra_index: int, at: int) -> None:
         """The relaxed action becomes applicable at level ``at``."""
         self.ra_level[ra_index] = at
         if at == 0:
             self.level0_actions.append(ra_index)
         nxt = at + 1
         level = self.level
-        supporter = self.supporter
         for q in self.ra_adds[ra_index]:
             if level[q] > nxt:
                 level[q] = nxt
-                supporter[q] = ra_index
-                self.push(int(nxt), q)
+                self.push(nxt, q)
         if self.ra_numeric[ra_index]:
             self.fire_numeric(ra_index, at, nxt)
 
-    def fire_numeric(self, ra_index: int, at: float, nxt: float) -> None:
+    def fire_numeric(self, ra_index: int, at: int, nxt: int) -> None:
         ra = self.actions[ra_index]
         for index, delta in ra.increments:
             front = self.increment_front[index]
@@ -613,10 +619,10 @@ class _Exploration:
                         level[q] = at + reps
                         self.supporter[q] = ra_index
                         self.repetitions[q] = reps
-                        self.push(int(at + reps), q)
+                        self.push(at + reps, q)
 
-    def reached(self, p: int, at: float) -> None:
-        self.done[p] = 1
+    def reached(self, p: int, at: int) -> None:
+        self.done[p] = True
         counter = self.counter
         for ra_index in self.heuristic.pre_of[p]:
             remaining = counter[ra_index] - 1
@@ -675,7 +681,7 @@ class _Exploration:
                 index = p - n_props
                 if scheduled[index] != current:
                     continue
-                scheduled[index] = INFINITY
+                scheduled[index] = _UNREACHED
                 position = cursor[index]
                 members = families[index].members
                 if position < len(members) and not done[members[position]]:
@@ -693,7 +699,7 @@ class _Exploration:
             if done[p] or current > level[p]:
                 continue
             # reached(p, current) with fire() inlined: the hot loop of an evaluation
-            done[p] = 1
+            done[p] = True
             nxt = current + 1
             for ra_index in pre_of[p]:
                 remaining = counter[ra_index] - 1
@@ -703,7 +709,6 @@ class _Exploration:
                     for q in ra_adds[ra_index]:
                         if level[q] > nxt:
                             level[q] = nxt
-                            supporter[q] = ra_index
                             next_bucket.append(q)
                     if ra_numeric[ra_index]:
                         self.fire_numeric(ra_index, current, nxt)
