@@ -20,7 +20,7 @@ EXTRA_DIR = TESTS_DIR / "ipc_extra"
 # > 5 s here
 _SLOW = {"depots/pfile5", "depots/pfile6", "depots/pfile9", "depots/pfile11", "depots/pfile12"}
 # not solved within the timeout yet; a known gap, not a skip
-_OPEN = {"depots/pfile6"}
+_OPEN: set[str] = set()
 
 
 def _instances() -> list[tuple[str, Path, Path]]:

@@ -37,6 +37,7 @@ NATIVE_MODULES: tuple[str, ...] = (
     "hriplan.planner.task",
     "hriplan.planner.grounding",
     "hriplan.planner.heuristic",
+    "hriplan.planner.landmarks",
     "hriplan.planner.search",
 )
 """The modules compiled, in dependency order (each imports only the ones before it).

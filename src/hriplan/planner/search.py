@@ -43,6 +43,7 @@ from collections import deque
 from dataclasses import dataclass, field
 
 from hriplan.planner.heuristic import INFINITY, Evaluation, RelaxedPlanHeuristic
+from hriplan.planner.landmarks import landmarks_for
 from hriplan.planner.task import GroundTask, State
 
 _TIME_CHECK_EVERY = 64
@@ -305,7 +306,7 @@ class _Searcher:
 
     # ----------------------------------------------------------- lazy GBFS
     def lazy_gbfs(self) -> list[int] | None:
-        """Complete GBFS with deferred evaluation, preferred operators and novelty.
+        """Complete GBFS with deferred evaluation, preferred operators, landmarks and novelty.
 
         Fast Downward's lazy greedy search: a successor is queued with its
         parent's value and only evaluated when popped, so a state with many
@@ -313,10 +314,22 @@ class _Searcher:
         Two open lists (all successors; successors through helpful actions)
         are popped in turn, the helpful one boosted after each new best value.
 
+        When the task has fact landmarks (:mod:`hriplan.planner.landmarks`), two
+        more open lists are ordered by the landmark count instead (LAMA, Richter &
+        Westphal 2010: all successors; preferred ones, the helpful actions and those
+        achieving a landmark that would be accepted or is required again), and the
+        four are popped in turn; a new best value of either heuristic boosts the
+        preferred lists. The count is path-dependent: each expanded state keeps the
+        set of landmarks accepted on the path that first reached it. On blocks-world
+        plateaus (depots) the count still goes down when a crate is cleared or lifted
+        on the way to its place, where the relaxed plan's length does not (depots
+        pfile6: unsolved after more than 90000 evaluations without, 13409 with).
+
         Each open list takes *novel* successors first, then by value (Lipovetzky &
         Geffner's best-first width search, BFWS(w, h)): a successor is novel when
         it makes true a fact that no successor queued before with the same value
-        and the same number of unachieved goal facts had. On a plateau this spreads
+        and the same number of unachieved goal facts had (for the landmark lists:
+        the same landmark count). On a plateau this spreads
         the search over different arrangements instead of permuting one (lazy GBFS
         alone on depots: pfile9 13012 -> 7349 evaluations, pfile12 10411 -> 2872);
         numeric-only progress (counters) makes no fact novel after the first
@@ -331,25 +344,53 @@ class _Searcher:
         if task.is_goal(init):
             return []
         goal_mask = self.goal_mask
+        landmarks = landmarks_for(task)
         counter = itertools.count()
         parents: dict[State, tuple[State | None, int]] = {init: (None, -1)}
-        regular: list[_OpenEntry] = [(0, 0.0, next(counter), init, -1)]
-        preferred: list[_OpenEntry] = []
+        # the open lists, preferred ones at odd positions: by relaxed-plan value (all
+        # successors, helpful ones), then, with landmarks, by landmark count (all
+        # successors, preferred ones)
+        lists: list[list[_OpenEntry]] = [[(0, 0.0, next(counter), init, -1)], []]
+        if landmarks is not None:
+            lists.append([(0, 0.0, next(counter), init, -1)])
+            lists.append([])
+        n_lists = len(lists)
         closed: set[State] = set()
         # per (value, unachieved goal facts): the facts some queued successor made true
         seen_facts: dict[tuple[float, int], int] = {}
+        # per landmark count: the same for the landmark lists
+        seen_counted: dict[float, int] = {}
+        accepted: dict[State, int] = {}
+        if landmarks is not None:
+            accepted[init] = landmarks.initial(init.facts)
         best = INFINITY
+        best_count = INFINITY
         boost = 0
         turn = 0
+        preferred_turn = 0
         actions = task.actions
-        while regular or preferred:
-            use_preferred = preferred and (boost > 0 or turn % 2 == 1 or not regular)
+        while True:
+            chosen = -1
+            if boost > 0:
+                # boosted: the preferred lists in turn
+                for step in range(n_lists // 2):
+                    candidate = 2 * ((preferred_turn + step) % (n_lists // 2)) + 1
+                    if lists[candidate]:
+                        chosen = candidate
+                        break
+                preferred_turn += 1
+            if chosen < 0:
+                for step in range(n_lists):
+                    candidate = (turn + step) % n_lists
+                    if lists[candidate]:
+                        chosen = candidate
+                        break
+                if chosen < 0:
+                    break
             turn += 1
-            if use_preferred:
+            if chosen % 2 == 1:
                 boost = max(0, boost - 1)
-                _, _, _, parent, action_index = heapq.heappop(preferred)
-            else:
-                _, _, _, parent, action_index = heapq.heappop(regular)
+            _, _, _, parent, action_index = heapq.heappop(lists[chosen])
             self.tick()
             if action_index < 0:
                 state = parent
@@ -372,14 +413,32 @@ class _Searcher:
             if value < best:
                 best = value
                 boost += _BOOST
+            count = 0.0
+            wanted = 0
+            if landmarks is not None:
+                if action_index >= 0:
+                    reached = landmarks.progress(accepted[parent], state.facts)
+                    accepted[state] = reached
+                else:
+                    reached = accepted[state]
+                count = float(landmarks.value(reached, state.facts))
+                if count < best_count:
+                    best_count = count
+                    boost += _BOOST
+                wanted = landmarks.wanted_facts(reached, state.facts)
             self.expanded += 1
-            helpful = evaluation.helpful
-            helpful_set = set(helpful)
-            # helpful successors are queued last so that, among equals, they come out first
-            ordered = [i for i in task.applicable(state) if i not in helpful_set]
-            regular_count = len(ordered)
-            ordered.extend(i for i in helpful if actions[i].applicable(state))
-            for position, index in enumerate(ordered):
+            helpful_set = set(evaluation.helpful)
+            applicable = task.applicable(state)
+            preferred_set = helpful_set
+            if wanted:
+                preferred_set = set(helpful_set)
+                for i in applicable:
+                    if actions[i].effect.add_mask & wanted:
+                        preferred_set.add(i)
+            # preferred successors are queued last so that, among equals, they come out first
+            ordered = [i for i in applicable if i not in preferred_set]
+            ordered.extend(i for i in applicable if i in preferred_set)
+            for index in ordered:
                 successor = actions[index].apply(state)
                 self.generated += 1
                 if successor in closed:
@@ -390,9 +449,18 @@ class _Searcher:
                 if novel:
                     seen_facts[key] = known | successor.facts
                 entry = (0 if novel else 1, value, -next(counter), state, index)
-                heapq.heappush(regular, entry)
-                if position >= regular_count:
-                    heapq.heappush(preferred, entry)
+                heapq.heappush(lists[0], entry)
+                if index in helpful_set:
+                    heapq.heappush(lists[1], entry)
+                if landmarks is not None:
+                    known = seen_counted.get(count, 0)
+                    novel = successor.facts & ~known
+                    if novel:
+                        seen_counted[count] = known | successor.facts
+                    entry = (0 if novel else 1, count, -next(counter), state, index)
+                    heapq.heappush(lists[2], entry)
+                    if index in preferred_set:
+                        heapq.heappush(lists[3], entry)
         return None
 
 
