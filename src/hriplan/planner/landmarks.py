@@ -298,8 +298,8 @@ def find_landmarks(task: GroundTask) -> Landmarks | None:
             if 1 < mask.bit_count() <= _MAX_DISJUNCTION:
                 disjunctions.setdefault(mask, []).append(i)
     for mask in sorted(disjunctions):
-        # sound only if it is not just made true and false together with others, which a
-        # landmark needs not be; a disjunction true initially is accepted there
+        # ordered greedy-necessarily before the fact landmarks whose achievers gave it; one
+        # true initially is accepted there (it has no parents)
         j = len(masks)
         masks.append(mask)
         parents.append(0)

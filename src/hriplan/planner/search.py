@@ -28,7 +28,8 @@ successor is evaluated only when popped, as in Fast Downward's lazy search),
 duplicate detection, an open list of all successors alternating with a boosted
 one of helpful-action successors, each ordered by novelty first, then value
 (best-first width search's order: a successor is novel when it makes true a fact
-that no successor with the same value and goal count made true before). Every
+that no successor with the same value and goal count made true before), and, when
+the task has fact landmarks, two more ordered by LAMA's landmark count. Every
 ordering is by integers (action indices, insertion counters, fact bit masks), so
 the same task always gives the same plan, whatever ``PYTHONHASHSEED``.
 """
