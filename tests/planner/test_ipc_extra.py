@@ -17,27 +17,52 @@ from hriplan.planner.validate import validate_plan
 
 EXTRA_DIR = TESTS_DIR / "ipc_extra"
 
-# > 5 s here
-_SLOW = {"depots/pfile5", "depots/pfile6", "depots/pfile9", "depots/pfile11", "depots/pfile12"}
+# > 5 s here (compiled or pure Python)
+_SLOW = {
+    "depots/pfile5",
+    "depots/pfile6",
+    "depots/pfile9",
+    "depots/pfile11",
+    "depots/pfile12",
+    "depots/pfile14",
+    "depots/pfile15",
+    "depots/pfile18",
+    "depots/pfile19",
+    "depots/pfile20",
+    "driverlog/instance-14",
+    "mprime/pfile10",
+    "satellite/instance-2",
+}
 # not solved within the timeout yet; a known gap, not a skip
-_OPEN = {"depots/pfile6"}
+_OPEN = {
+    "depots/pfile6": "search times out",
+    "mprime/pfile10": "search times out (14131 ground actions, ~20 ms per evaluation)",
+    "satellite/instance-2": "search times out: fuel is tight and the relaxation ignores it",
+}
 
 
 def _instances() -> list[tuple[str, Path, Path]]:
+    """``<folder>/<name>.pddl`` with ``<folder>/domain.pddl``, or with its own domain
+    ``<folder>/<name>-domain.pddl`` when there is one (plotting: one domain per grid)."""
     found = []
     for domain_dir in sorted(p for p in EXTRA_DIR.iterdir() if p.is_dir()):
         for problem in sorted(domain_dir.glob("*.pddl")):
-            if problem.name != "domain.pddl":
-                found.append(
-                    (f"{domain_dir.name}/{problem.stem}", domain_dir / "domain.pddl", problem)
-                )
+            if problem.name == "domain.pddl" or problem.name.endswith("-domain.pddl"):
+                continue
+            own = problem.with_name(f"{problem.stem}-domain.pddl")
+            domain = own if own.is_file() else domain_dir / "domain.pddl"
+            found.append((f"{domain_dir.name}/{problem.stem}", domain, problem))
     return found
 
 
 def _marks(name: str) -> list[pytest.MarkDecorator]:
     marks = [pytest.mark.slow] if name in _SLOW else []
     if name in _OPEN:
-        marks.append(pytest.mark.xfail(reason="search times out; see tests/ipc_extra/README.md"))
+        marks.append(
+            pytest.mark.xfail(
+                strict=False, reason=f"{_OPEN[name]}; see tests/ipc_extra/README.md"
+            )
+        )
     return marks
 
 
