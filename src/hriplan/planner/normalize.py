@@ -246,7 +246,7 @@ class _Normalizer:
             for conj in part:
                 result[conj] = None
         self.check_size(len(result))
-        return list(result)
+        return _drop_subsumed_if_small(list(result))
 
     def product(self, parts: list[list[Conjunct]]) -> list[Conjunct]:
         if all(len(part) == 1 for part in parts):  # a plain conjunction: one pass
@@ -263,8 +263,21 @@ class _Normalizer:
                 result = [_join(c, only) for c in result]
                 continue
             self.check_size(len(result) * len(part))
-            result = [_join(c, d) for c in result for d in part]
-        return list(dict.fromkeys(result))
+            # a conjunct that already implies a disjunct of ``part`` implies the whole
+            # disjunction: it stays as it is, and its joins with the other disjuncts (each
+            # implying it) are left out. That is the common case of subsumption (a cell's
+            # `(or (c ?p) (c n))` after `(c ?p)` was chosen), found without comparing the
+            # conjuncts pairwise.
+            implied = [(frozenset(d.literals), frozenset(d.variables)) for d in part]
+            joined: list[Conjunct] = []
+            for c in result:
+                has, bound = set(c.literals), set(c.variables)
+                if any(lits <= has and vs <= bound for lits, vs in implied):
+                    joined.append(c)
+                else:
+                    joined.extend(_join(c, d) for d in part)
+            result = list(dict.fromkeys(joined))
+        return _drop_subsumed_if_small(result)
 
     @staticmethod
     def check_size(size: int) -> None:
@@ -273,6 +286,63 @@ class _Normalizer:
                 f"a condition expands to more than {MAX_DISJUNCTS} disjuncts",
                 hint="rewrite the disjunctions or quantifiers of the condition more compactly",
             )
+
+
+_SUBSUMPTION_CHECKED_UP_TO = 512
+"""Disjunctions up to this size are cleared of all implied conjuncts (pairwise, by
+literal); larger ones only of those the product step finds without comparing pairs."""
+
+
+def _drop_subsumed_if_small(conjuncts: list[Conjunct]) -> list[Conjunct]:
+    if len(conjuncts) > _SUBSUMPTION_CHECKED_UP_TO:
+        return conjuncts
+    return drop_subsumed(conjuncts)
+
+
+def drop_subsumed(conjuncts: list[Conjunct]) -> list[Conjunct]:
+    """``conjuncts`` (a disjunction) without those that imply another one, in their order.
+
+    A conjunct whose literals and existential variables include all of another one's is
+    implied by it, so the disjunction stays equivalent without it. ``(and (or a b) (or a c))``
+    multiplies out to ``a | a&c | b&a | b&c``, which is ``a | b&c``: without this, every
+    such product (plotting's preconditions, one per grid cell) leaves redundant disjuncts,
+    and each one becomes rules to join and ground actions to search (a 3 x 4 plotting
+    grid: about three times as many as needed)."""
+    if len(conjuncts) < 2:
+        return conjuncts
+    literal_sets = [frozenset(c.literals) for c in conjuncts]
+    if frozenset() in literal_sets:
+        # an empty conjunct is true: it implies nothing, but every conjunct with no more
+        # existential variables than it implies it
+        empty = [i for i, lits in enumerate(literal_sets) if not lits]
+        best = min(empty, key=lambda i: len(conjuncts[i].variables))
+        if not conjuncts[best].variables:
+            return [conjuncts[best]]
+    order = sorted(range(len(conjuncts)), key=lambda i: len(literal_sets[i]))
+    kept: list[int] = []
+    containing: dict[Literal, list[int]] = {}
+    for i in order:
+        lits = literal_sets[i]
+        variables = set(conjuncts[i].variables)
+        hits: dict[int, int] = {}
+        subsumed = False
+        for literal in lits:
+            for k in containing.get(literal, ()):
+                count = hits.get(k, 0) + 1
+                hits[k] = count
+                if count == len(literal_sets[k]) and variables.issuperset(conjuncts[k].variables):
+                    subsumed = True
+                    break
+            if subsumed:
+                break
+        if subsumed:
+            continue
+        kept.append(i)
+        for literal in lits:
+            containing.setdefault(literal, []).append(i)
+    if len(kept) == len(conjuncts):
+        return conjuncts
+    return [conjuncts[i] for i in sorted(kept)]
 
 
 def _join(a: Conjunct, b: Conjunct) -> Conjunct:
