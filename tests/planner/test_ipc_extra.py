@@ -35,9 +35,7 @@ _SLOW = {
 }
 # not solved within the timeout yet; a known gap, not a skip
 _OPEN = {
-    "depots/pfile15": "solved at the time limit: ~58 s compiled (60 s), ~108 s pure Python (120 s)",
     "mprime/pfile10": "search times out (14131 ground actions, ~20 ms per evaluation)",
-    "satellite/instance-2": "search times out: fuel is tight and the relaxation ignores it",
 }
 
 
