@@ -17,6 +17,26 @@ if str(TESTS_DIR) not in sys.path:
     sys.path.insert(0, str(TESTS_DIR))
 
 
+BLOCKS_DOMAIN = """
+(define (domain blocks) (:requirements :strips :typing) (:types block)
+  (:predicates (on ?x ?y - block) (ontable ?x - block) (clear ?x - block) (holding ?x - block)
+               (handempty))
+  (:action pickup :parameters (?x - block)
+    :precondition (and (clear ?x) (ontable ?x) (handempty))
+    :effect (and (holding ?x) (not (ontable ?x)) (not (clear ?x)) (not (handempty))))
+  (:action putdown :parameters (?x - block)
+    :precondition (holding ?x)
+    :effect (and (ontable ?x) (clear ?x) (handempty) (not (holding ?x))))
+  (:action stack :parameters (?x ?y - block)
+    :precondition (and (holding ?x) (clear ?y))
+    :effect (and (on ?x ?y) (clear ?x) (handempty) (not (holding ?x)) (not (clear ?y))))
+  (:action unstack :parameters (?x ?y - block)
+    :precondition (and (on ?x ?y) (clear ?x) (handempty))
+    :effect (and (holding ?x) (clear ?y) (not (on ?x ?y)) (not (clear ?x)) (not (handempty)))))
+"""
+"""A STRIPS blocks world (one hand), shared by the search and landmark tests."""
+
+
 def ipc_instances() -> list[tuple[str, Path, Path]]:
     """(name, domain file, problem file) of every visible IPC instance; empty when absent."""
     if not IPC_DIR.is_dir():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+from conftest import BLOCKS_DOMAIN as BLOCKS
 from conftest import TESTS_DIR, load_pair
 
 from hriplan.pddl.parser import parse_domain, parse_problem
@@ -13,24 +14,6 @@ from hriplan.planner.landmarks import Landmarks, find_landmarks
 from hriplan.planner.search import _Searcher
 from hriplan.planner.task import GroundTask, State
 from hriplan.planner.validate import validate_plan
-
-BLOCKS = """
-(define (domain blocks) (:requirements :strips :typing) (:types block)
-  (:predicates (on ?x ?y - block) (ontable ?x - block) (clear ?x - block) (holding ?x - block)
-               (handempty))
-  (:action pickup :parameters (?x - block)
-    :precondition (and (clear ?x) (ontable ?x) (handempty))
-    :effect (and (holding ?x) (not (ontable ?x)) (not (clear ?x)) (not (handempty))))
-  (:action putdown :parameters (?x - block)
-    :precondition (holding ?x)
-    :effect (and (ontable ?x) (clear ?x) (handempty) (not (holding ?x))))
-  (:action stack :parameters (?x ?y - block)
-    :precondition (and (holding ?x) (clear ?y))
-    :effect (and (on ?x ?y) (clear ?x) (handempty) (not (holding ?x)) (not (clear ?y))))
-  (:action unstack :parameters (?x ?y - block)
-    :precondition (and (on ?x ?y) (clear ?x) (handempty))
-    :effect (and (holding ?x) (clear ?y) (not (on ?x ?y)) (not (clear ?x)) (not (handempty)))))
-"""
 
 # c sits on a; a must go onto b
 BURIED = """

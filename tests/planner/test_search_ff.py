@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import time
 
+from conftest import BLOCKS_DOMAIN as BLOCKS
+
 from hriplan.pddl.parser import parse_domain, parse_problem
 from hriplan.planner.grounding import ground
 from hriplan.planner.heuristic import RelaxedPlanHeuristic
@@ -20,23 +22,6 @@ TWO_ACHIEVERS = """
   (:action make_p :parameters () :precondition (s) :effect (p)))
 """
 
-BLOCKS = """
-(define (domain blocks) (:requirements :strips :typing) (:types block)
-  (:predicates (on ?x ?y - block) (ontable ?x - block) (clear ?x - block) (holding ?x - block)
-               (handempty))
-  (:action pickup :parameters (?x - block)
-    :precondition (and (clear ?x) (ontable ?x) (handempty))
-    :effect (and (holding ?x) (not (ontable ?x)) (not (clear ?x)) (not (handempty))))
-  (:action putdown :parameters (?x - block)
-    :precondition (holding ?x)
-    :effect (and (ontable ?x) (clear ?x) (handempty) (not (holding ?x))))
-  (:action stack :parameters (?x ?y - block)
-    :precondition (and (holding ?x) (clear ?y))
-    :effect (and (on ?x ?y) (clear ?x) (handempty) (not (holding ?x)) (not (clear ?y))))
-  (:action unstack :parameters (?x ?y - block)
-    :precondition (and (on ?x ?y) (clear ?x) (handempty))
-    :effect (and (holding ?x) (clear ?y) (not (on ?x ?y)) (not (clear ?x)) (not (handempty)))))
-"""
 
 TOWER = """
 (define (problem tower) (:domain blocks) (:objects a b c - block)
