@@ -114,17 +114,20 @@ def ipc_problems() -> Iterator[BenchProblem]:
 
 
 def ipc_extra_problems() -> Iterator[BenchProblem]:
-    """The extra public instances in ``tests/ipc_extra`` (no Metric-FF reference)."""
+    """The extra public instances in ``tests/ipc_extra`` (no Metric-FF reference), each
+    with its folder's ``domain.pddl`` or, when there is one, its own ``<name>-domain.pddl``."""
     for folder in sorted(p for p in (REPO_ROOT / "tests" / "ipc_extra").iterdir() if p.is_dir()):
         for problem in sorted(folder.glob("*.pddl")):
-            if problem.name != "domain.pddl":
-                name = f"{folder.name}/{problem.stem}"
-                yield BenchProblem(
-                    "ipc-extra",
-                    name,
-                    _files(folder / "domain.pddl", problem),
-                    expected_solvable=True,
-                )
+            if problem.name == "domain.pddl" or problem.name.endswith("-domain.pddl"):
+                continue
+            own = problem.with_name(f"{problem.stem}-domain.pddl")
+            domain = own if own.is_file() else folder / "domain.pddl"
+            yield BenchProblem(
+                "ipc-extra",
+                f"{folder.name}/{problem.stem}",
+                _files(domain, problem),
+                expected_solvable=True,
+            )
 
 
 def hri_problems() -> Iterator[BenchProblem]:
