@@ -49,6 +49,10 @@ from hriplan.planner.task import GroundTask, State
 
 _TIME_CHECK_EVERY = 64
 _BOOST = 1000
+_RELEASE_SECONDS = 3e-7
+"""Time to free one queued successor of lazy GBFS (its open-list entries): a search that
+times out stops this much earlier per successor queued, so that unwinding its open lists
+(millions of entries after a minute) still ends by the deadline."""
 _CLIMB_BUDGET = 5000
 """Successors all improvement steps of hill climbing (both runs) may evaluate together."""
 _RETRY_BUDGET = _CLIMB_BUDGET // 5
@@ -346,6 +350,8 @@ class _Searcher:
             return []
         goal_mask = self.goal_mask
         landmarks = landmarks_for(task)
+        deadline = self.deadline
+        generated_before = self.generated
         counter = itertools.count()
         parents: dict[State, tuple[State | None, int]] = {init: (None, -1)}
         # the open lists, preferred ones at odd positions: by relaxed-plan value (all
@@ -393,6 +399,14 @@ class _Searcher:
                 boost = max(0, boost - 1)
             _, _, _, parent, action_index = heapq.heappop(lists[chosen])
             self.tick()
+            if (
+                deadline is not None
+                and turn % _TIME_CHECK_EVERY == 0
+                and time.monotonic() + (self.generated - generated_before) * _RELEASE_SECONDS
+                > deadline
+            ):
+                # stop early enough that freeing the open lists still ends by the deadline
+                raise _Timeout
             if action_index < 0:
                 state = parent
             else:
