@@ -130,12 +130,14 @@ class _Searcher:
             return 0
         return self._heuristic.evaluations - self.evaluations_before
 
-    def tick(self) -> None:
+    def tick(self, reserve: float = 0.0) -> None:
+        """Raise _Timeout (checked every few calls) once the deadline is less than
+        ``reserve`` seconds away: the time the caller still needs to give up."""
         self.ticks += 1
         if (
             self.deadline is not None
             and self.ticks % _TIME_CHECK_EVERY == 0
-            and time.monotonic() > self.deadline
+            and time.monotonic() + reserve > self.deadline
         ):
             raise _Timeout
 
@@ -350,7 +352,6 @@ class _Searcher:
             return []
         goal_mask = self.goal_mask
         landmarks = landmarks_for(task)
-        deadline = self.deadline
         generated_before = self.generated
         counter = itertools.count()
         parents: dict[State, tuple[State | None, int]] = {init: (None, -1)}
@@ -398,15 +399,8 @@ class _Searcher:
             if chosen % 2 == 1:
                 boost = max(0, boost - 1)
             _, _, _, parent, action_index = heapq.heappop(lists[chosen])
-            self.tick()
-            if (
-                deadline is not None
-                and turn % _TIME_CHECK_EVERY == 0
-                and time.monotonic() + (self.generated - generated_before) * _RELEASE_SECONDS
-                > deadline
-            ):
-                # stop early enough that freeing the open lists still ends by the deadline
-                raise _Timeout
+            # stop early enough that freeing the open lists still ends by the deadline
+            self.tick((self.generated - generated_before) * _RELEASE_SECONDS)
             if action_index < 0:
                 state = parent
             else:
