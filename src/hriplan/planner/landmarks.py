@@ -93,18 +93,24 @@ class Landmarks:
     def value(self, accepted: int, facts: int) -> int:
         """Landmarks still to achieve: not accepted, or accepted, false and required again."""
         missing = self.all_mask & ~accepted
-        total = missing.bit_count()
+        return missing.bit_count() + self.required_again(accepted, facts).bit_count()
+
+    def required_again(self, accepted: int, facts: int) -> int:
+        """The accepted landmarks (a mask of indices) false now and needed again: goal
+        facts, and those greedy-necessarily ordered before a landmark not accepted."""
+        missing = self.all_mask & ~accepted
         masks = self.masks
         children = self.children_gn
         goals = self.goal_landmarks
+        again = 0
         bits = accepted
         while bits:
             low = bits & -bits
             bits ^= low
             index = low.bit_length() - 1
             if not facts & masks[index] and (goals & low or children[index] & missing):
-                total += 1
-        return total
+                again |= low
+        return again
 
     def wanted_facts(self, accepted: int, facts: int) -> int:
         """Facts whose achievement makes progress: those of the landmarks that would be
@@ -112,8 +118,6 @@ class Landmarks:
         missing = self.all_mask & ~accepted
         masks = self.masks
         parents = self.parents
-        children = self.children_gn
-        goals = self.goal_landmarks
         wanted = 0
         bits = missing
         while bits:
@@ -122,13 +126,11 @@ class Landmarks:
             index = low.bit_length() - 1
             if not parents[index] & missing:
                 wanted |= masks[index]
-        bits = accepted
+        bits = self.required_again(accepted, facts)
         while bits:
             low = bits & -bits
             bits ^= low
-            index = low.bit_length() - 1
-            if not facts & masks[index] and (goals & low or children[index] & missing):
-                wanted |= masks[index]
+            wanted |= masks[low.bit_length() - 1]
         return wanted & ~facts
 
 
