@@ -132,18 +132,26 @@ def test_unresponsive_robot_is_handed_over(mini: PreparedTask) -> None:
 
 
 async def _with_short_timeouts(factory):  # type: ignore[no-untyped-def]
+    """Run ``factory()`` with every reply deadline (acts and last words) cut to 0.2 s."""
+    import dataclasses
+
     import hriplan.execution.drivers as drivers
 
-    real = drivers._await_terminal
+    race, last_words = drivers._race_terminal, drivers._await_terminal
 
-    async def quick(backend, command, percepts, grace_s, *, cap_s=None):  # type: ignore[no-untyped-def]
-        return await real(backend, command, percepts, 0.0, cap_s=0.2)
+    async def quick_race(core, backend, command, percepts, grace_s, cancel_grace_s, result):  # type: ignore[no-untyped-def]
+        short = dataclasses.replace(command, timeout_s=0.2)
+        return await race(core, backend, short, percepts, 0.0, cancel_grace_s, result)
 
-    drivers._await_terminal = quick  # type: ignore[assignment]
+    async def quick_last_words(backend, command, percepts, grace_s, *, cap_s=None):  # type: ignore[no-untyped-def]
+        return await last_words(backend, command, percepts, 0.0, cap_s=0.2)
+
+    drivers._race_terminal = quick_race  # type: ignore[assignment]
+    drivers._await_terminal = quick_last_words  # type: ignore[assignment]
     try:
         return await factory()
     finally:
-        drivers._await_terminal = real  # type: ignore[assignment]
+        drivers._race_terminal, drivers._await_terminal = race, last_words  # type: ignore[assignment]
 
 
 def test_disconnected_robot_is_handed_over_with_the_journal_intact(mini: PreparedTask) -> None:
