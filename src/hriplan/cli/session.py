@@ -280,13 +280,37 @@ def register(app: typer.Typer) -> None:
         journal: Annotated[
             Path, typer.Argument(help="The journal of a session cut short (.jsonl).")
         ],
+        robot: Annotated[
+            str,
+            typer.Option(
+                help="Who answers the rest: sim (simulated patient), console, voice, ros2, "
+                "naoqi (a web session resumes from the console's session page)."
+            ),
+        ] = "sim",
+        robot_url: Annotated[
+            str | None,
+            typer.Option(help="naoqi: the robot's URL (tcp://host:9559); ros2: the namespace."),
+        ] = None,
         seed: Annotated[
             int | None, typer.Option(help="Seed of the simulated patient for the rest.")
         ] = None,
+        listen_timeout: Annotated[
+            float | None,
+            typer.Option(help="Console: seconds to wait for a typed answer (default 300)."),
+        ] = None,
+        quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Only the result.")] = False,
     ) -> None:
-        """Resume an interrupted session from its journal with the simulated patient: the
-        answers given are kept, the rest is asked, and the journal is appended to."""
-        from hriplan.execution.resume import resume_simulated
+        """Resume an interrupted session from its journal: the answers given are kept, the
+        act that was running is asked again, then the rest; the journal is appended to."""
+        from hriplan.execution.resume import resume_on_backend, resume_simulated
 
-        outcome = resume_simulated(journal, seed=seed)
+        if robot == "sim":
+            outcome = resume_simulated(journal, seed=seed)
+        else:
+            if seed is not None:
+                raise HriplanError("--seed is for the simulated patient (--robot sim)")
+            backend = _backend_for(robot, None, listen_timeout, robot_url)
+            sinks: list[JournalSink] = [] if quiet else [LiveView(speech=robot != "console")]
+            outcome = asyncio.run(resume_on_backend(journal, backend, sinks=sinks))
         _print_result(outcome, journal)
+        raise typer.Exit(0 if outcome.finish.outcome != "handed_over" else 1)

@@ -158,8 +158,11 @@ async def run_realtime(
     retry_delay_s: float = 0.5,
     last_words_timeout_s: float = 3.0,
     cancel_grace_s: float = CANCEL_GRACE_S,
+    start: Decision | None = None,
 ) -> DriveResult:
-    """Run a whole session against a connected real-time back end.
+    """Run a whole session against a connected real-time back end; ``start`` is the
+    decision to begin with (a resumed session's, see ``execution.resume``), else
+    ``core.begin()``.
 
     The running command's end is raced against incoming percepts: an event the core
     says interrupts (``SessionCore.during``) is answered at once with a ``Cancel``,
@@ -172,7 +175,7 @@ async def run_realtime(
     started = time.monotonic()
     result = DriveResult(finish=Finish("pending", ""))
     clock = _ResponseClock(core, result)
-    decision: Decision = core.begin()
+    decision: Decision = start if start is not None else core.begin()
     while not isinstance(decision, Finish):
         percepts: list[Percept] = []
         failure: str | None = None

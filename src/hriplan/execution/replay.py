@@ -94,11 +94,16 @@ class Restored:
     report: ReplayReport
 
 
-def restore_journal(path: str | os.PathLike[str], planner: Planner | None = None) -> Restored:
-    """Re-run the session of the journal at ``path`` on its recorded percepts (no robot)."""
+def restore_journal(
+    path: str | os.PathLike[str], planner: Planner | None = None, *, task: str | None = None
+) -> Restored:
+    """Re-run the session of the journal at ``path`` on its recorded percepts (no robot);
+    ``task`` is the task file to load instead of the one the header names (the web app
+    keeps each session's task text in its database)."""
     contents = read_journal(path)
     header = contents.header
-    task, lang, today, place, limits, planner_timeout_s = _session_fields(contents)
+    named, lang, today, place, limits, planner_timeout_s = _session_fields(contents)
+    task = task or named
     planner_name = str(header.get("planner") or "builtin")
     if planner is None:
         planner = get_planner(planner_name if planner_name != "cmd" else "builtin")

@@ -64,6 +64,9 @@ def describe(record: Mapping[str, Any], *, speech: bool = True) -> list[ViewLine
         return [ViewLine("replan", f"plan: {record.get('length')} steps ({how}, {ms:.1f} ms)")]
     if kind == "safe_stop":
         return [ViewLine("stop", f"SAFE STOP: {record.get('reason')}")]
+    if kind == "resume":
+        return [ViewLine("event", f"↺ resumed: {record.get('answers_kept')} answer(s) kept, "
+                                  "the open question is asked again")]  # fmt: skip
     return []
 
 

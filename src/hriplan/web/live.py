@@ -17,7 +17,7 @@ from collections import deque
 from collections.abc import Mapping
 from datetime import UTC, datetime, timedelta
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fastapi import WebSocket, WebSocketDisconnect
 from jinja2 import Environment
@@ -43,6 +43,9 @@ from hriplan.web.config import WebConfig
 from hriplan.web.metrics import ServerMetrics
 from hriplan.web.storage import FINAL_STATUSES, LIVE_STATUSES, AnswerView, Store, utcnow
 from hriplan.web.tablet import TabletAnswer, TabletBackend
+
+if TYPE_CHECKING:
+    from hriplan.execution.resume import Resumption
 
 log = logging.getLogger("hriplan.web.live")
 
@@ -79,8 +82,11 @@ class LiveSession:
         task_yaml: str,
         language: str,
         pairing_code: str,
+        resumption: Resumption | None = None,
     ) -> None:
         self.manager = manager
+        #: An interrupted session resumed: the executor's state restored from the journal.
+        self.resumption = resumption
         self.session_id = session_id
         self.task_name = task_name
         self.task_yaml = task_yaml
@@ -123,6 +129,25 @@ class LiveSession:
         self.control = runner.SessionControl()
         self.core: Any = None  # the executor's SessionCore while the session runs
         self.compiled: Any = None  # the CompiledTask, to tell the plan ahead as dialogue
+        if resumption is not None:
+            self._carry_on(resumption)
+
+    def _carry_on(self, resumption: Resumption) -> None:
+        """Take over what the interrupted run left: the stored answers (the live result),
+        the journal's record count (the database's ``seq`` goes on), the attempts made."""
+        self._seq = resumption.records_kept
+        self._answers = self.store.answers(self.session_id)
+        attempts: dict[str, int] = {}
+        for answer in self._answers:
+            if answer.act:
+                attempts[answer.act] = max(attempts.get(answer.act, 0), answer.attempt)
+        self.backend.carry_attempts(attempts)
+        self.core, self.compiled = resumption.core, resumption.prepared.compiled
+        point = resumption.point
+        self.component = point.component or ""
+        where = f", at {self._title(point.component)}" if point.component else ""
+        self.note("status", f"interrupted session resumed: {point.answers} answer(s) kept"
+                  f"{where}; the question that was open is asked again")
 
     # ----------------------------------------------------------- controls
     @property
@@ -640,6 +665,57 @@ class SessionManager:
         )
         self._live[session_id] = live
         return live
+
+    async def resume_interrupted(self, session_id: str) -> LiveSession:
+        """An interrupted session becomes live again, the same row and journal: its state is
+        restored from the journal (``ResumeError`` naming the cause if it cannot be), and it
+        waits, with a new pairing code, for its tablet and the clinician's start."""
+        if session_id in self._live:
+            raise SessionControlError("the session is live already: there is nothing to resume")
+        row = self.store.session_row(session_id)
+        if row is None:
+            raise SessionControlError(f"no session {session_id!r}")
+        if row.status != "interrupted":
+            raise SessionControlError(
+                f"the session is {row.status}: only an interrupted session can be resumed"
+            )
+        # Re-running the journal plans (CPU): off the event loop.
+        resumption = await asyncio.to_thread(runner.restore_interrupted, self.config, row)
+        code = self._unused_code()
+        expires = utcnow() + timedelta(seconds=self.config.pairing_code_ttl_s)
+        if session_id in self._live or not self.store.reopen_interrupted(
+            session_id, auth.token_digest(code), expires
+        ):
+            raise SessionControlError("the session was resumed or closed meanwhile")
+        live = LiveSession(
+            self,
+            session_id=session_id,
+            task_name=row.task_name,
+            task_yaml=row.task_yaml,
+            language=row.language,
+            pairing_code=code,
+            resumption=resumption,
+        )
+        self._live[session_id] = live
+        return live
+
+    async def close_interrupted(self, session_id: str, by: str) -> dict[str, Any]:
+        """Close an interrupted session as incomplete: its partial score (the executor's, from
+        the journal; else the stored answers' points), the band only provisional."""
+        row = self.store.session_row(session_id)
+        if row is None:
+            raise SessionControlError(f"no session {session_id!r}")
+        if row.status != "interrupted" or session_id in self._live:
+            raise SessionControlError(
+                f"the session is {row.status}: only an interrupted session can be closed"
+            )
+        reason = f"closed as incomplete by {by} after an interruption"
+        result = await asyncio.to_thread(runner.closed_result, self.config, row, reason)
+        if result is None:
+            result = self.partial_result(session_id, "closed", reason)
+        if not self.store.close_interrupted(session_id, result, reason):
+            raise SessionControlError("the session was resumed or closed meanwhile")
+        return result
 
     def _unused_code(self) -> str:
         while True:

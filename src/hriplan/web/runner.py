@@ -14,19 +14,27 @@ from __future__ import annotations
 
 import asyncio
 import hashlib
+import logging
 import os
 import threading
 import time
 from collections.abc import Awaitable, Callable, Mapping
 from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from hriplan.errors import RobotError
+from hriplan.errors import HriplanError, RobotError
 from hriplan.execution.journal import Journal
 from hriplan.robots.base import Command, Paused, Percept, Resumed, RobotBackend, SessionInfo
 
 if TYPE_CHECKING:
+    from hriplan.execution.executor import Decision
+    from hriplan.execution.resume import Resumption
+    from hriplan.web.config import WebConfig
     from hriplan.web.live import LiveSession
+    from hriplan.web.storage import SessionRow
+
+log = logging.getLogger("hriplan.web.runner")
 
 PLANNER_TIMEOUT_S = 5.0
 
@@ -279,18 +287,55 @@ def _prepare_cached(manager_cache: dict[str, Any], path: str, lang: str) -> Any:
 
 def task_file_for(live: LiveSession) -> str:
     """The session's task text as a file (its name is the content's digest)."""
-    digest = hashlib.sha256(live.task_yaml.encode()).hexdigest()[:16]
-    folder = live.manager.config.data_dir / "tasks"
+    return task_file(live.manager.config, live.task_name, live.task_yaml)
+
+
+def task_file(config: WebConfig, task_name: str, task_yaml: str) -> str:
+    """A session's task text as a file in the data directory, named by its digest."""
+    digest = hashlib.sha256(task_yaml.encode()).hexdigest()[:16]
+    folder = config.data_dir / "tasks"
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"{live.task_name}-{digest}.yaml"
+    path = folder / f"{task_name}-{digest}.yaml"
     if not path.exists():
-        path.write_text(live.task_yaml, encoding="utf-8")
+        path.write_text(task_yaml, encoding="utf-8")
     return str(path)
+
+
+def journal_path(config: WebConfig, session_id: str) -> Path:
+    """The JSON-lines journal file of a web session."""
+    return config.journal_dir / f"{session_id}.jsonl"
+
+
+def restore_interrupted(config: WebConfig, session: SessionRow) -> Resumption:
+    """The state an interrupted web session reached, re-run from its journal (with the task
+    text the database keeps); ``ResumeError`` naming the cause when it cannot resume."""
+    from hriplan.execution.resume import ResumeError, restore_for_resume
+
+    path = journal_path(config, session.id)
+    if not path.is_file():
+        raise ResumeError(
+            "the session's journal is missing: there is no state to resume from",
+            file=str(path),
+            hint="a session interrupted before it started has none: start a new one; "
+            "otherwise restore the data directory's journals/ folder",
+        )
+    task = task_file(config, session.task_name, session.task_yaml)
+    try:
+        return restore_for_resume(path, task=task)
+    except HriplanError:
+        raise
+    except Exception as error:  # a bug while re-running must refuse clearly, not 500
+        log.exception("session %s: the journal could not be re-run", session.id)
+        raise ResumeError(
+            f"the journal could not be re-run ({type(error).__name__}: {error})",
+            file=str(path),
+        ) from None
 
 
 async def run_session(live: LiveSession) -> Outcome:
     """Run ``live`` to its end with the real-time driver and the tablet as the robot."""
     from hriplan.execution.drivers import run_realtime
+    from hriplan.execution.resume import continue_journal
     from hriplan.execution.session import (
         SessionOutcome,
         default_limits,
@@ -302,39 +347,54 @@ async def run_session(live: LiveSession) -> Outcome:
     from hriplan.planner.backends import get_planner
 
     config = live.manager.config
-    path = task_file_for(live)
-    prepared = await asyncio.to_thread(
-        _prepare_cached, live.manager.prepared_cache, path, live.language
-    )
-    planner = get_planner("builtin")
-    limits = default_limits(prepared)
-    journal = TeeJournal(config.journal_dir / f"{live.session_id}.jsonl", live)
     backend = ControlledBackend(
         CommittedPercepts(live.backend, live.answers_committed), live.control
     )
+    resumption = live.resumption
+    start: Decision | None = None
     started = time.perf_counter()
-    try:
+    if resumption is not None:
+        # An interrupted session goes on: the core as the journal left it, the same file.
+        prepared = resumption.prepared
         await backend.connect(
             SessionInfo(session_id=live.session_id, task=live.task_name, lang=live.language)
         )
-        journal.write(
-            session_header(
-                prepared,
-                session_id=live.session_id,
-                seed=None,
-                planner=planner.name,
-                robot=backend.name,
-                errors=None,
-                limits=limits,
+        journal = continue_journal(
+            resumption, lambda where: TeeJournal(where, live), robot=backend.name
+        )
+        core, start = resumption.core, resumption.decision
+    else:
+        path = task_file_for(live)
+        prepared = await asyncio.to_thread(
+            _prepare_cached, live.manager.prepared_cache, path, live.language
+        )
+        planner = get_planner("builtin")
+        limits = default_limits(prepared)
+        journal = TeeJournal(journal_path(config, live.session_id), live)
+    try:
+        if resumption is None:
+            await backend.connect(
+                SessionInfo(session_id=live.session_id, task=live.task_name, lang=live.language)
+            )
+            journal.write(
+                session_header(
+                    prepared,
+                    session_id=live.session_id,
+                    seed=None,
+                    planner=planner.name,
+                    robot=backend.name,
+                    errors=None,
+                    limits=limits,
+                    planner_timeout_s=PLANNER_TIMEOUT_S,
+                )
+            )
+            core = new_core(
+                prepared, planner, journal=journal, limits=limits,
                 planner_timeout_s=PLANNER_TIMEOUT_S,
             )
-        )
-        core = new_core(
-            prepared, planner, journal=journal, limits=limits, planner_timeout_s=PLANNER_TIMEOUT_S
-        )
         live.core = core
         live.compiled = prepared.compiled
-        drive = await run_realtime(core, backend)
+        drive = await run_realtime(core, backend, start=start)
         live.manager.metrics.record_responses(drive.response_ms)
         scores = normalized_scores(score(prepared, core.answers))
         outcome = SessionOutcome(
@@ -355,6 +415,40 @@ async def run_session(live: LiveSession) -> Outcome:
     result = result_of(outcome, prepared)
     status = STATUS_OF_OUTCOME.get(drive.finish.outcome, "supervisor")
     return Outcome(status=status, reason=drive.finish.reason, result=result)
+
+
+def closed_result(config: WebConfig, session: SessionRow, reason: str) -> dict[str, Any] | None:
+    """The partial result of an interrupted session closed as incomplete: its answers as
+    the executor judged them (re-run from the journal), scored, the band provisional only;
+    ``None`` if the journal is missing or does not replay (the caller scores the stored
+    answers instead)."""
+    from hriplan.execution.drivers import DriveResult
+    from hriplan.execution.executor import Finish
+    from hriplan.execution.replay import restore_journal
+    from hriplan.execution.session import outcome_of
+
+    path = journal_path(config, session.id)
+    if not path.is_file():
+        return None
+    try:
+        restored = restore_journal(path, task=task_file(config, session.task_name,
+                                                        session.task_yaml))
+    except Exception as error:  # the stored answers still give a partial total
+        log.warning("session %s: journal not re-run for its partial score (%s)",
+                    session.id, type(error).__name__)
+        return None
+    if restored.report.mismatches:
+        return None
+    drive = DriveResult(finish=Finish("interrupted", reason))
+    outcome = outcome_of(restored.prepared, restored.core, drive, session_id=session.id,
+                         seed=None, started=time.perf_counter())
+    outcome.scores = normalized_scores(outcome.scores)
+    result = result_of(outcome, restored.prepared)
+    # Closed before the end: never a result, however many items were answered.
+    result["provisional_band"] = result["band"] or result["provisional_band"]
+    result["band"] = None
+    result["complete"] = False
+    return result
 
 
 def result_of(outcome: Any, prepared: Any) -> dict[str, Any]:

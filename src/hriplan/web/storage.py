@@ -66,7 +66,8 @@ USERNAME_PATTERN = re.compile(r"^[A-Za-z0-9_.-]{2,40}$")
 TASK_NAME_PATTERN = re.compile(r"^[a-z0-9][a-z0-9_-]{0,47}$")
 
 LIVE_STATUSES = ("waiting", "running", "paused")
-FINAL_STATUSES = ("finished", "stopped", "supervisor", "interrupted", "failed")
+#: ``closed``: an interrupted session the clinician closed as incomplete (not resumed).
+FINAL_STATUSES = ("finished", "stopped", "supervisor", "interrupted", "failed", "closed")
 
 
 class StorageError(HriplanError):
@@ -602,6 +603,36 @@ class Store:
                 row.pairing_code_hash = None
                 row.tablet_token_hash = None
             return ids
+
+    def reopen_interrupted(
+        self, session_id: str, code_hash: str, expires_at: datetime
+    ) -> bool:
+        """An interrupted session becomes live again (waiting for its tablet, a new pairing
+        code), keeping its answers and journal; ``False`` if it is not interrupted (any
+        more: two clinicians resumed it at once)."""
+        with self._tx() as db:
+            result = db.execute(
+                update(SessionRow)
+                .where(SessionRow.id == session_id, SessionRow.status == "interrupted")
+                .values(status="waiting", ended_at=None, end_reason=None, result_json=None,
+                        pairing_code_hash=code_hash, pairing_expires_at=expires_at,
+                        tablet_token_hash=None)
+            )
+            return bool(result.rowcount)  # type: ignore[attr-defined]
+
+    def close_interrupted(
+        self, session_id: str, result: Mapping[str, Any], reason: str
+    ) -> bool:
+        """An interrupted session is closed as incomplete with its partial ``result``;
+        ``False`` if it is not interrupted (any more)."""
+        with self._tx() as db:
+            closed = db.execute(
+                update(SessionRow)
+                .where(SessionRow.id == session_id, SessionRow.status == "interrupted")
+                .values(status="closed", end_reason=reason,
+                        result_json=json.dumps(result, default=str))
+            )
+            return bool(closed.rowcount)  # type: ignore[attr-defined]
 
     # --- answers and journal --------------------------------------------------------
     def add_answer(

@@ -167,6 +167,11 @@ class TabletBackend(QueueRobotBackend):
         if isinstance(command, Listen):
             self._finish(command, NoAnswer(command_id=command_id, reason="tablet timeout"))
 
+    def carry_attempts(self, attempts: Mapping[str, int]) -> None:
+        """Count on from the attempts a resumed session made before (act id → attempts)."""
+        for act, count in attempts.items():
+            self._attempts[act] = max(self._attempts[act], count)
+
     # ------------------------------------------------------------- page side
     async def attach(self, link: TabletLink) -> None:
         """A page connected (or reconnected): show it what is on screen now."""

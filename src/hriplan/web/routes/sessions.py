@@ -144,6 +144,53 @@ def session_page(
     )
 
 
+@router.post("/sessions/{session_id}/resume", response_model=None, dependencies=CSRF)
+async def resume_interrupted(
+    session_id: str, state: StateDep, clinician: ClinicianDep
+) -> Response:
+    """Resume an interrupted session: the same session, its answers kept, a new pairing
+    code; the rest is asked once the tablet is paired and the clinician starts it."""
+    session_or_404(state, session_id, clinician, "change", f"session {session_id} resume",
+                   audit_ok=False)
+    try:
+        live = await state.manager.resume_interrupted(session_id)
+    except HriplanError as error:
+        raise HTTPException(status_code=409, detail=f"cannot resume: {error}") from None
+    assert live.resumption is not None
+    point = live.resumption.point
+    state.store.audit(
+        clinician=clinician, action="change", outcome="ok",
+        target=f"session {session_id} resumed", patient_code=_patient_code(state, session_id),
+        detail=f"{point.answers} answer(s) kept",
+    )
+    return RedirectResponse(f"/sessions/{session_id}", status_code=303)
+
+
+@router.post("/sessions/{session_id}/close", response_model=None, dependencies=CSRF)
+async def close_interrupted(
+    session_id: str, state: StateDep, clinician: ClinicianDep
+) -> Response:
+    """Close an interrupted session as incomplete, with its partial score."""
+    session_or_404(state, session_id, clinician, "change", f"session {session_id} close",
+                   audit_ok=False)
+    try:
+        result = await state.manager.close_interrupted(session_id, clinician.username)
+    except HriplanError as error:
+        raise HTTPException(status_code=409, detail=f"cannot close: {error}") from None
+    state.store.audit(
+        clinician=clinician, action="change", outcome="ok",
+        target=f"session {session_id} closed as incomplete",
+        patient_code=_patient_code(state, session_id),
+        detail=f"partial total {result.get('total')}",
+    )
+    return RedirectResponse(f"/sessions/{session_id}", status_code=303)
+
+
+def _patient_code(state: WebState, session_id: str) -> str | None:
+    patient = state.store.session_patient(session_id)
+    return patient.code if patient else None
+
+
 @router.get("/sessions/{session_id}/report", response_class=HTMLResponse)
 def report_page(
     request: Request, session_id: str, state: StateDep, clinician: ClinicianDep
