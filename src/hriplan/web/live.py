@@ -23,6 +23,7 @@ from fastapi import WebSocket, WebSocketDisconnect
 from jinja2 import Environment
 
 from hriplan.errors import HriplanError
+from hriplan.execution.executor import Hold
 from hriplan.execution.view import answer_line, describe
 from hriplan.robots.base import (
     BatteryLow,
@@ -161,10 +162,16 @@ class LiveSession:
             raise SessionControlError(
                 "no tablet is connected", hint="open /tablet on the tablet and type the code"
             )
-        self.status = "running"
+        held = self.resumption is not None and isinstance(self.resumption.decision, Hold)
+        # A session resumed while it was holding (paused, patient away…) holds again: the
+        # console's Resume ends it, as it ends every hold.
+        self.status = "paused" if held else "running"
         self.store.set_status(self.session_id, "running")
-        self.note("status", "session started")
-        await self.backend.notify({"type": "status", "status": "running"})
+        if held:
+            self.store.set_status(self.session_id, "paused")
+        self.note("status", "session started" + (
+            "; it was on hold when it stopped: press Resume to go on" if held else ""))
+        await self.backend.notify({"type": "status", "status": self.status})
         self._task = asyncio.create_task(self._drive(), name=f"session-{self.session_id}")
         self.publish()
 

@@ -13,6 +13,7 @@ the session with its safe stop.
 from __future__ import annotations
 
 import asyncio
+import dataclasses
 import hashlib
 import logging
 import os
@@ -337,11 +338,10 @@ async def run_session(live: LiveSession) -> Outcome:
     from hriplan.execution.drivers import run_realtime
     from hriplan.execution.resume import continue_journal
     from hriplan.execution.session import (
-        SessionOutcome,
         default_limits,
         end_record,
         new_core,
-        score,
+        outcome_of,
         session_header,
     )
     from hriplan.planner.backends import get_planner
@@ -396,23 +396,18 @@ async def run_session(live: LiveSession) -> Outcome:
         live.compiled = prepared.compiled
         drive = await run_realtime(core, backend, start=start)
         live.manager.metrics.record_responses(drive.response_ms)
-        scores = normalized_scores(score(prepared, core.answers))
-        outcome = SessionOutcome(
-            session_id=live.session_id,
+        # The journal keeps the executor's score as it is (a replay compares it); the
+        # result page reads the normalised one.
+        outcome = dataclasses.replace(
+            outcome_of(prepared, core, drive, session_id=live.session_id, seed=None,
+                       started=started),
             task=live.task_name,
-            seed=None,
-            finish=drive.finish,
-            stats=core.stats,
-            answers=list(core.answers),
-            executed=[str(step) for step in core.executed],
-            scores=scores,
-            drive=drive,
-            wall_seconds=time.perf_counter() - started,
         )
         journal.write(end_record(outcome))
     finally:
         journal.close()
-    result = result_of(outcome, prepared)
+    result = result_of(dataclasses.replace(outcome, scores=normalized_scores(outcome.scores)),
+                       prepared)
     status = STATUS_OF_OUTCOME.get(drive.finish.outcome, "supervisor")
     return Outcome(status=status, reason=drive.finish.reason, result=result)
 
