@@ -65,3 +65,101 @@ def test_a_complete_session_is_not_resumed(tmp_path: Path) -> None:
     journal.close()
     with pytest.raises(ResumeError, match="nothing to resume"):
         resume_simulated(path)
+
+
+def _cut_journal(tmp_path: Path, task: str = "gds15", answers: int = 4) -> tuple[Path, list]:
+    full = tmp_path / "full.jsonl"
+    journal = Journal(full)
+    run_simulated(prepare(task, "en"), seed=5, journal=journal)
+    journal.close()
+    cut = tmp_path / "cut.jsonl"
+    return cut, _cut_after_answers(full, cut, answers)
+
+
+def test_a_real_time_back_end_resumes_through_the_same_restore(tmp_path: Path) -> None:
+    """The console robot (a person typing) answers the rest of a session cut short."""
+    import asyncio
+    import io
+
+    from hriplan.execution.resume import resume_on_backend
+    from hriplan.robots.console import ConsoleRobot
+
+    cut, kept = _cut_journal(tmp_path)
+    printed: list[str] = []
+    robot = ConsoleRobot(io.StringIO("1\n" * 30), printed.append, listen_timeout_s=5.0)
+    outcome = asyncio.run(resume_on_backend(cut, robot))
+
+    assert outcome.finish.outcome.startswith("completed")
+    first = [(a.component, a.value, a.attempt) for a in outcome.answers[:4]]
+    assert first == [(a["component"], a["value"], a["attempt"]) for a in kept]
+    later = [a.component for a in outcome.answers[4:] if a.value is not None]
+    assert len(later) == len(set(later))  # each item after the resume answered once
+    assert not set(later) & {a["component"] for a in kept if a["value"] is not None}
+    records = [json.loads(line) for line in cut.read_text(encoding="utf-8").splitlines()]
+    resume = [r for r in records if r["type"] == "resume"]
+    assert len(resume) == 1 and resume[0]["robot"] == "console"
+    assert resume[0]["answers_kept"] == 4
+    report = replay_journal(cut)
+    assert report.ok and report.ended, report.summary()
+
+
+def test_a_line_torn_by_the_kill_is_cut_before_the_journal_goes_on(tmp_path: Path) -> None:
+    cut, _kept = _cut_journal(tmp_path, "getupgo", 2)
+    with cut.open("a", encoding="utf-8") as file:
+        file.write('{"type":"percepts","items":[{"ty')  # the kill hit mid-write
+    outcome = resume_simulated(cut)
+    assert outcome.finish.outcome.startswith("completed")
+    report = replay_journal(cut)  # a torn line left in the middle would not even read
+    assert report.ok and report.ended, report.summary()
+
+
+def test_a_missing_journal_and_a_changed_task_are_refused(tmp_path: Path) -> None:
+    from hriplan.errors import JournalError
+    from hriplan.execution.resume import restore_for_resume
+
+    with pytest.raises(JournalError, match="no journal at"):
+        restore_for_resume(tmp_path / "absent.jsonl")
+    task = tmp_path / "mini.yaml"
+    task.write_text(
+        (Path(__file__).parent / "data" / "mini.yaml").read_text(encoding="utf-8"),
+        encoding="utf-8",
+    )
+    full = tmp_path / "mini.jsonl"
+    journal = Journal(full)
+    run_simulated(prepare(str(task), "en"), seed=2, journal=journal)
+    journal.close()
+    cut = tmp_path / "mini-cut.jsonl"
+    _cut_after_answers(full, cut, 2)
+    before = cut.read_bytes()
+    text = task.read_text(encoding="utf-8")
+    changed = text.replace("Can you walk alone?", "Can you still walk alone?")
+    assert changed != text
+    task.write_text(changed, encoding="utf-8")  # the task file was edited since
+    with pytest.raises(ResumeError, match="does not replay") as refused:
+        resume_simulated(cut)
+    assert "task file or the planner changed" in str(refused.value)
+    assert cut.read_bytes() == before  # refused: the journal is untouched
+
+
+def test_hriplan_resume_with_the_console_robot(tmp_path: Path) -> None:
+    """``hriplan resume JOURNAL --robot console``: a person types the rest of the answers."""
+    import subprocess
+    import sys
+
+    cut, _kept = _cut_journal(tmp_path, "getupgo", 2)
+    resumed = subprocess.run(
+        [sys.executable, "-m", "hriplan.cli.main", "resume", str(cut), "--robot", "console",
+         "--listen-timeout", "5"],
+        input="\n" * 20, capture_output=True, text=True, timeout=120,
+    )
+    assert resumed.returncode == 0, resumed.stdout + resumed.stderr
+    assert "completed" in resumed.stdout
+    report = replay_journal(cut)
+    assert report.ok and report.ended, report.summary()
+    refused = subprocess.run(
+        [sys.executable, "-m", "hriplan.cli.main", "resume", str(cut), "--robot", "console"],
+        capture_output=True, text=True, timeout=120,
+    )
+    assert refused.returncode != 0
+    assert "nothing to resume" in refused.stdout + refused.stderr
+    assert "Traceback" not in refused.stdout + refused.stderr
