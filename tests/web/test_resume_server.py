@@ -183,7 +183,8 @@ def test_a_web_session_killed_after_four_answers_resumes_and_finishes(tmp_path: 
     # was running first; none of the four answered ones again.
     assert len(rest.listens) == len(set(rest.listens)) == ITEMS - len(BEFORE)
     assert not set(rest.listens) & set(first.listens)
-    assert running_when_killed.get("act_id") in (rest.listens[0], "")
+    assert running_when_killed["act_id"] == rest.listens[0] == "q5_a1"
+    assert rest.listens == [f"q{n}_a1" for n in range(len(BEFORE) + 1, ITEMS + 1)]
     assert rest.answers == AFTER
     assert f"session {session_id} resumed" in audit
 

@@ -99,6 +99,13 @@ def test_an_interrupted_session_offers_resume_and_close(interrupted: dict[str, A
                           data={"csrf_token": _token})
     assert refused.status_code == 409
     assert "only an interrupted session can be resumed" in refused.json()["detail"]
+    # Killed after the end record but before the status was stored: nothing to resume.
+    server.store.set_status(finished.session_id, "interrupted")
+    refused = client.post(f"/sessions/{finished.session_id}/resume",
+                          data={"csrf_token": _token})
+    assert refused.status_code == 409
+    assert "the session is complete: there is nothing to resume" in refused.json()["detail"]
+    assert server.store.session_view(finished.session_id).status == "interrupted"
 
 
 def test_closing_as_incomplete_keeps_the_partial_score_and_a_provisional_band(
