@@ -21,8 +21,10 @@ from . import pg  # noqa: E402
 from .conftest import FAST, RunningServer, start_server  # noqa: E402
 from .tablet_player import PairedSession, Player, csrf_of, paired_session, signed_in  # noqa: E402
 
-TASK = "title: Five questions\ncomponents:\n" + "".join(
-    f"""  - id: q{n}
+TASK = (
+    "title: Five questions\ncomponents:\n"
+    + "".join(
+        f"""  - id: q{n}
     title: Item {n}
     acts:
       - ask: Question {n}?
@@ -32,12 +34,14 @@ TASK = "title: Five questions\ncomponents:\n" + "".join(
             - {{id: "no", text: "No", points: 0}}
             - {{id: "yes", text: "Yes", points: 1}}
 """
-    for n in range(1, 6)
-) + """scoring:
+        for n in range(1, 6)
+    )
+    + """scoring:
   bands:
     - {min: 0, max: 2, label: Low}
     - {min: 3, max: 5, label: High}
 """
+)
 OTHER = ("dr-stranger", "the stranger's password")
 NAMES = ("resumed", "closed", "no-journal", "tampered", "stranger")
 
@@ -53,8 +57,11 @@ def _paused_after_two(server: RunningServer, patient: str) -> str:
             if message.get("type") == "listen" and len(player.answers) >= 2:
                 break
             player._handle_decoded(message)
-        paused = session.client.post(f"/api/sessions/{session.session_id}/pause",
-                                     headers={"x-csrf-token": session.csrf}, json={})
+        paused = session.client.post(
+            f"/api/sessions/{session.session_id}/pause",
+            headers={"x-csrf-token": session.csrf},
+            json={},
+        )
         assert paused.status_code == 200, paused.text
     return session.session_id
 
@@ -95,14 +102,12 @@ def test_an_interrupted_session_offers_resume_and_close(interrupted: dict[str, A
     assert finished.wait_final() == "finished"
     page = client.get(f"/sessions/{finished.session_id}").text
     assert "btn-resume-interrupted" not in page
-    refused = client.post(f"/sessions/{finished.session_id}/resume",
-                          data={"csrf_token": _token})
+    refused = client.post(f"/sessions/{finished.session_id}/resume", data={"csrf_token": _token})
     assert refused.status_code == 409
     assert "only an interrupted session can be resumed" in refused.json()["detail"]
     # Killed after the end record but before the status was stored: nothing to resume.
     server.store.set_status(finished.session_id, "interrupted")
-    refused = client.post(f"/sessions/{finished.session_id}/resume",
-                          data={"csrf_token": _token})
+    refused = client.post(f"/sessions/{finished.session_id}/resume", data={"csrf_token": _token})
     assert refused.status_code == 409
     assert "the session is complete: there is nothing to resume" in refused.json()["detail"]
     assert server.store.session_view(finished.session_id).status == "interrupted"
@@ -129,6 +134,13 @@ def test_closing_as_incomplete_keeps_the_partial_score_and_a_provisional_band(
     assert again.status_code == 409 and "the session is closed" in again.json()["detail"]
     audit = [(e.target, e.outcome) for e in server.store.audit_entries(patient_code="P-CLOSED")]
     assert (f"session {session_id} closed as incomplete", "ok") in audit
+    bundle = client.get(f"/api/sessions/{session_id}/export/fhir").json()
+    responses = [
+        e["resource"]
+        for e in bundle["entry"]
+        if e["resource"]["resourceType"] == "QuestionnaireResponse"
+    ]
+    assert [r["status"] for r in responses] == ["stopped"]  # over, not "in-progress"
 
 
 def test_resume_refuses_a_missing_journal_and_one_that_does_not_replay(
@@ -165,16 +177,17 @@ def test_another_clinicians_patient_is_neither_resumed_nor_closed(
     session_id = interrupted["ids"]["stranger"]
     client = httpx.Client(base_url=server.base_url, follow_redirects=False, timeout=30)
     token = csrf_of(client.get("/login").text)
-    client.post("/login", data={"username": OTHER[0], "password": OTHER[1],
-                                "csrf_token": token})
+    client.post("/login", data={"username": OTHER[0], "password": OTHER[1], "csrf_token": token})
     token = csrf_of(client.get("/account").text)
     for action in ("resume", "close"):
         refused = client.post(f"/sessions/{session_id}/{action}", data={"csrf_token": token})
         assert refused.status_code == 403
     assert server.store.session_view(session_id).status == "interrupted"
     refusals = server.store.audit_entries(patient_code="P-STRANGER", outcome="refused")
-    assert {e.target for e in refusals} >= {f"session {session_id} resume",
-                                             f"session {session_id} close"}
+    assert {e.target for e in refusals} >= {
+        f"session {session_id} resume",
+        f"session {session_id} close",
+    }
 
 
 def test_a_session_interrupted_while_paused_resumes_on_hold_and_finishes(
@@ -192,18 +205,22 @@ def test_a_session_interrupted_while_paused_resumes_on_hold_and_finishes(
     live = server.app.state.manager.get(session_id)
     assert live is not None and live.pairing_code
     tablet = httpx.Client(base_url=server.base_url, follow_redirects=False, timeout=30)
-    paired = tablet.post("/tablet/pair", data={
-        "code": live.pairing_code, "csrf_token": csrf_of(tablet.get("/tablet").text)})
+    paired = tablet.post(
+        "/tablet/pair",
+        data={"code": live.pairing_code, "csrf_token": csrf_of(tablet.get("/tablet").text)},
+    )
     assert paired.status_code == 303
-    session = PairedSession(server, client, token, session_id,
-                            "; ".join(f"{k}={v}" for k, v in tablet.cookies.items()))
+    session = PairedSession(
+        server, client, token, session_id, "; ".join(f"{k}={v}" for k, v in tablet.cookies.items())
+    )
     with session.connect() as socket:
         player = Player(socket)
         player.step()  # the restore: nothing on screen yet
         session.start()
         assert session.status() == "paused"  # it was paused when the server stopped
-        go_on = client.post(f"/api/sessions/{session_id}/resume",
-                            headers={"x-csrf-token": token}, json={})
+        go_on = client.post(
+            f"/api/sessions/{session_id}/resume", headers={"x-csrf-token": token}, json={}
+        )
         assert go_on.status_code == 200, go_on.text
         player.play_to_end()
     assert session.wait_final() == "finished"

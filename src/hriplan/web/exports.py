@@ -11,6 +11,7 @@ and audit records belong to the application: add them as router dependencies.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from collections.abc import Callable
 from typing import Annotated, Any
@@ -40,13 +41,17 @@ def session_record(store: Store, session_id: str) -> SessionRecord:
     journal = [entry.payload for entry in store.journal(session_id, JOURNAL_KINDS)]
     if not journal:
         raise HriplanError(f"web session {session_id!r} has no journal (it never started)")
-    return session_from_records(
+    record = session_from_records(
         journal,
         task_text=row.task_yaml,
         task_name=row.task_name,
         patient_code=view.patient_code,
         source=f"web session {session_id}",
     )
+    if row.status == "closed" and record.outcome == "interrupted":
+        # closed as incomplete by the clinician: over, not in progress (FHIR "stopped")
+        record = dataclasses.replace(record, outcome="closed")
+    return record
 
 
 def patient_records(store: Store, patient_code: str) -> list[SessionRecord]:
