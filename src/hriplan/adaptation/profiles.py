@@ -277,13 +277,13 @@ def listens_of_journal(
     ``kind_of_act`` maps act (PDDL name) → answer kind (the compiled task's). A listen is an
     ``answer`` record of an act; the channel is the one answered on, else the one the
     act's ``adapt`` behaviour offered first (voice when none); latency is the time from the
-    listen's ``action`` record to its ``percepts`` (wall time: real sessions only, the
-    simulator's virtual time is not in the journal); a ``person_lost`` percept walks away
-    from the act being listened to.
+    listen's ``action`` record to its ``percepts``: wall time (``at``) in a real session, the
+    virtual clock (``robot_at``) in a simulated one, which only trait patients' journals
+    carry; a ``person_lost`` percept walks away from the act being listened to.
     """
     out: list[Listen] = []
     offered: dict[str, str] = {}
-    listen_at: dict[int, tuple[str, float]] = {}  # action index → (act, at)
+    listen_at: dict[int, tuple[str, float | None]] = {}  # action index → (act, at)
     latency: dict[str, float] = {}
     lost: set[str] = set()
     current = ""
@@ -302,14 +302,15 @@ def listens_of_journal(
                         args = dict(command.get("args") or ())
                         offered[current] = "touch" if args.get("channel") == "touch" else "voice"
             if len(parts) >= 3 and parts[0] == "receive-response":
-                listen_at[int(record.get("index", -1))] = (parts[2], float(record.get("at", 0)))
+                listen_at[int(record.get("index", -1))] = (parts[2], _clock(record, virtual))
         elif kind == "percepts":
             items = record.get("items") or ()
             if any(item.get("type") == "person_lost" for item in items) and current:
                 lost.add(current)
             entry = listen_at.pop(int(record.get("action_index", -2)), None)
-            if entry is not None and not virtual:
-                latency[entry[0]] = max(0.0, float(record.get("at", 0)) - entry[1])
+            at = _clock(record, virtual)
+            if entry is not None and entry[1] is not None and at is not None:
+                latency[entry[0]] = max(0.0, at - entry[1])
         elif kind == "answer":
             act = str(record.get("act", ""))
             if act not in kind_of_act:
@@ -331,6 +332,12 @@ def listens_of_journal(
             )
             lost.discard(act)
     return out
+
+
+def _clock(record: Mapping[str, Any], virtual: bool) -> float | None:
+    """When ``record`` happened on the session's clock (none: that clock is not there)."""
+    value = record.get("robot_at" if virtual else "at")
+    return float(value) if isinstance(value, int | float) else None
 
 
 def kinds_of(compiled: Any) -> dict[str, str]:

@@ -18,6 +18,9 @@ Record types (field ``type``):
 ``held``      the percepts received while holding: cause, items, timed_out
 ``answer``    an answer as judged: component, act, value, raw, plausible, correct, attempt
 ``end``       last record: outcome, reason, actions, replans, scores, answers
+
+A simulated patient with hidden traits also stamps ``action`` and ``percepts`` records with
+``robot_at``, the virtual clock (``RobotClockJournal``): how long its answers took.
 """
 
 from __future__ import annotations
@@ -26,7 +29,7 @@ import json
 import os
 import threading
 import time
-from collections.abc import Iterator, Mapping
+from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from types import TracebackType
@@ -162,6 +165,26 @@ class JournalSink(Protocol):
     def write(self, record: Mapping[str, Any]) -> None: ...
 
     def close(self) -> None: ...
+
+
+class RobotClockJournal:
+    """Adds the robot's clock (``robot_at``) to ``action`` and ``percepts`` records, so a
+    virtual-time session's journal tells how long each listen took (``hriplan.adaptation``
+    learns response latencies from it); the wall-clock ``at`` stays as it is."""
+
+    STAMPED = frozenset({"action", "percepts"})
+
+    def __init__(self, sink: JournalSink, clock: Callable[[], float]) -> None:
+        self.sink = sink
+        self.clock = clock
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        if record.get("type") in self.STAMPED:
+            record = {**record, "robot_at": round(self.clock(), 3)}
+        self.sink.write(record)
+
+    def close(self) -> None:
+        self.sink.close()
 
 
 class TeeJournal:

@@ -34,7 +34,12 @@ from hriplan.execution.executor import (
     SessionCore,
     SessionStats,
 )
-from hriplan.execution.journal import JOURNAL_VERSION, JournalSink, NullJournal
+from hriplan.execution.journal import (
+    JOURNAL_VERSION,
+    JournalSink,
+    NullJournal,
+    RobotClockJournal,
+)
 from hriplan.execution.replanning import PlanRepair, Replanner
 from hriplan.execution.world import World, external_atoms
 from hriplan.model.answers import kind_of, language, speech_grammar
@@ -705,6 +710,8 @@ def run_simulated(
     )
     sink.write({**header, **(header_extra or {})})
     robot = simulated_robot(prepared, seed, errors, traits=traits)
+    if robot.traits is not None:  # a trait patient's journal tells how long answers took
+        sink = RobotClockJournal(sink, robot.now)
     robot.connect(SessionInfo(session_id=session_id, task=prepared.name, lang=prepared.lang))
     core = new_core(
         prepared,

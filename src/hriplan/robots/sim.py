@@ -172,7 +172,8 @@ class PatientTraits:
     time for a louder or slower voice; a patient offered the tablet first reads and taps
     instead; one who did not understand taps a shown button 40 % of the time, says "pardon?"
     30 %, and stays silent until the listen ends 30 %); ``slow`` makes
-    answers take 6-24 s (a short listen times out); ``tablet_averse`` the chance a patient
+    answers take 6-24 s, their whole response time (a shorter listen times out, and no
+    listen outlasts its timeout); ``tablet_averse`` the chance a patient
     offered the tablet first does not use it; ``wander`` a per-command chance of walking
     away (called back sooner, the patient comes back quicker). Only a robot with traits
     reports answer channels (``speech`` / ``touch``), as a real tablet and microphone do."""
@@ -486,8 +487,14 @@ class SimulatedRobot:
                 if latency > command.timeout_s:
                     self._advance(command.timeout_s)
                     return NoAnswer(command_id=command.id, reason="timeout")
-                self._advance(latency)
-            terminal = self._listen(command)
+                # the latency is the whole response time, and a listen never outlasts its
+                # timeout: the patient's draws are those of ``_listen``, its clock is not
+                started = self._clock
+                terminal = self._listen(command)
+                spent = latency if isinstance(terminal, AnswerGiven) else command.timeout_s
+                self._clock = started + spent
+            else:
+                terminal = self._listen(command)
         finally:
             self._rng = stream
         if isinstance(terminal, AnswerGiven):
