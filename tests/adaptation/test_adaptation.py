@@ -135,6 +135,10 @@ def test_small_evaluation_keeps_scores_and_items() -> None:
     assert result["consistent_score_changes"] == 0
     assert result["item_order_changes"] == 0
     assert len(result["duration_reduction_ci95"]) == 2
+    assert set(result["duration_by_trait"]) == {"consistent", "hearing_loss", "slow",
+                                                "tablet_averse", "wanderer"}  # fmt: skip
+    assert result["duration_by_trait"]["consistent"]["reduction"] == 0.0
+    assert "ended_early" in result
 
 
 @pytest.mark.slow
@@ -243,3 +247,93 @@ def test_profile_json_round_trip(rows: list[tuple[str, str, bool, bool, str, int
     assert again == profile
     for rate in (again.walk_away, *again.channels.values()):
         assert 0 < rate.mean < 1
+
+
+def _profile(latencies: list[float], *, not_heard: int = 0, timeouts: int = 0) -> PatientProfile:
+    """A profile of answered listens with ``latencies``, plus listens not heard / timed out."""
+    listens = [Listen("number", "q", "voice", True, True, latency_s=s) for s in latencies]
+    listens += [Listen("number", "q", "voice", False, False, "not understood")] * not_heard
+    listens += [Listen("number", "q", "voice", False, False, "timeout")] * timeouts
+    return PatientProfile("p").learn(listens)
+
+
+def _listens_of(decision: Adaptation) -> set[float | None]:
+    return {a.listen_timeout_s for a in decision.acts.values()}
+
+
+def test_listen_follows_the_patients_latency(mmse: object) -> None:
+    from hriplan.adaptation.policy import DEFAULT_LISTEN_S, LONG_LISTEN_S
+
+    compiled = mmse.compiled  # type: ignore[attr-defined]
+    steady = [6.0 + 18.0 * i / 39 for i in range(40)]  # a slow responder: 6-24 s
+    # time-outs frequent: at least the long listen, more when the latencies ask for it
+    slow = decide(_profile(steady, timeouts=60), compiled)
+    (listen,) = _listens_of(slow)
+    assert listen is not None and LONG_LISTEN_S <= listen <= 30.0
+    assert any("take up to" in line for line in slow.summary())
+    # the long listen stopped the time-outs: the latencies alone keep it (no flip-flop)
+    kept = decide(_profile(steady, timeouts=10), compiled)
+    assert _listens_of(kept) == {listen}
+    # voice fails a quick patient: a listen just long enough, never below the clinical floor
+    quick = [0.9 + 3.0 * i / 39 for i in range(40)]
+    heard = decide(_profile(quick, not_heard=20), compiled)
+    (short,) = _listens_of(heard)
+    assert short is not None and 5.0 <= short < DEFAULT_LISTEN_S
+    assert any("silence means not heard" in line for line in heard.summary())
+    # quick answers alone, voice working: nothing changes (a consistent patient)
+    assert decide(_profile(quick), compiled).is_empty
+
+
+STAGES = {"motor", "drawing", "detection", "pose"}  # watched, not answered: slow does not apply
+
+
+def test_trait_journal_carries_the_virtual_clock(mmse: object) -> None:
+    kinds = kinds_of(mmse.compiled)  # type: ignore[attr-defined]
+    journal = MemoryJournal()
+    run_patient(mmse, seed=3, traits=PatientTraits(slow=True), journal=journal)  # type: ignore[arg-type]
+    spoken = [x for x in listens_of_journal(journal.records, kinds) if x.kind not in STAGES]
+    latencies = [x.latency_s for x in spoken if x.answered]  # answers by voice: 6-15 s
+    assert latencies and all(s is not None and 6.0 <= s <= 15.0 + 0.2 for s in latencies)
+    # a patient without traits: today's journal, no virtual clock in it
+    plain = MemoryJournal()
+    run_patient(mmse, seed=3, traits=PatientTraits(), journal=plain)  # type: ignore[arg-type]
+    assert not any("robot_at" in r for r in plain.records)
+
+
+def test_slow_listen_never_outlasts_its_timeout() -> None:
+    from hriplan.robots.base import AnswerGiven, Expect, NoAnswer, SessionInfo
+    from hriplan.robots.base import Listen as ListenCommand
+    from hriplan.robots.sim import ErrorModel, SimulatedRobot
+
+    robot = SimulatedRobot(7, ErrorModel(person_lost=0.0, no_answer=0.3),
+                           traits=PatientTraits(slow=True))  # fmt: skip
+    robot.connect(SessionInfo(session_id="s", task="t", lang="en"))
+    seen = set()
+    for n in range(200):
+        before = robot.now()
+        (percept,) = robot.perform(
+            ListenCommand(act_id=f"a{n}", expect=Expect.ANSWER, timeout_s=18.0, id=n)
+        )
+        took = robot.now() - before
+        assert took <= 18.0 + 1e-9
+        seen.add(type(percept))
+        if isinstance(percept, AnswerGiven):
+            assert took >= 6.0
+    assert seen == {AnswerGiven, NoAnswer}
+
+
+def test_touch_first_is_judged_by_how_it_went(mmse: object) -> None:
+    from hriplan.adaptation.profiles import TOUCH_FIRST
+
+    compiled = mmse.compiled  # type: ignore[attr-defined]
+    buttons = {n for n, a in mmse.script.acts.items() if a.options}  # type: ignore[attr-defined]
+    heard = [Listen("season", "q", "voice", False, False, "not understood")] * 20
+    taps = [Listen("season", "q", "touch", True, True)] * 10
+    voice = [Listen("season", "q", "voice", True, True)] * 10
+    base = PatientProfile("p").learn(heard + taps + voice)
+    assert any(a.channel == "touch" for a in decide(base, compiled, buttons).acts.values())
+    # offered first, the tablet went unused: voice first again, whatever the taps said
+    refused = [Listen("season", "q", "voice", False, False, "timeout", offered="touch")] * 10
+    averse = base.learn(refused)
+    assert averse.channel(TOUCH_FIRST).misses == 10
+    assert all(a.channel == "voice" for a in decide(averse, compiled, buttons).acts.values())

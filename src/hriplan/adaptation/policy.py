@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from collections.abc import Collection
 
-from hriplan.adaptation.profiles import Mean, PatientProfile
+from hriplan.adaptation.profiles import TOUCH_FIRST, Mean, PatientProfile
 from hriplan.adaptation.settings import LISTEN_TIMEOUT_RANGE_S, ActAdaptation, Adaptation
 from hriplan.model.compiler import CompiledTask
 
@@ -59,6 +59,10 @@ def decide(
     if profile is None or profile.sessions == 0:
         return Adaptation()
     voice, touch = profile.channel("voice"), profile.channel("touch")
+    # once the tablet has been offered first, how that went decides (taps after a question
+    # not heard say little about a patient who will not use a tablet put in front of them)
+    first = profile.channel(TOUCH_FIRST)
+    offered_touch = first if first.n else touch
     acts: dict[str, ActAdaptation] = {}
     for act in compiled.interaction.all_acts():
         if act.answer is None or not act.requires_response or act.behavior:
@@ -74,9 +78,9 @@ def decide(
         if not_understood.prob_above(NOT_UNDERSTOOD_RATE) >= CONFIDENCE:
             settings.update(LOUDER)
             reasons.append(f"{about} not understood {not_understood.mean:.0%} of the time")
-            if act.name in buttons and touch.mean >= voice.mean:
+            if act.name in buttons and offered_touch.mean >= voice.mean:
                 settings["channel"] = "touch"
-                reasons.append(f"touch answered {touch.mean:.0%}, voice {voice.mean:.0%}")
+                reasons.append(f"touch answered {offered_touch.mean:.0%}, voice {voice.mean:.0%}")
         timeout = evidence.timeout
         latency = evidence.latency_s if evidence.latency_s.n >= MIN_LATENCIES else None
         if latency is None and profile.overall.latency_s.n >= MIN_LATENCIES:

@@ -25,6 +25,10 @@ PROFILE_VERSION = 1
 #: Weak prior of every rate: Beta(1, 3), mean 0.25, worth four listens.
 PRIOR = (1.0, 3.0)
 
+#: The profile channel of listens offered on the tablet first (``channel`` counts a tap after
+#: a question not heard as touch too; this one tells whether offering the tablet works).
+TOUCH_FIRST = "touch_first"
+
 #: Journal answer channels → profile channels (the simulator's default robot listens by voice).
 CHANNEL_OF = {"speech": "voice", "sim": "voice", "voice": "voice", "touch": "touch"}
 
@@ -135,6 +139,7 @@ class Listen:
     attempt: int = 1
     latency_s: float | None = None
     walked_away: bool = False
+    offered: str = "voice"  # the channel offered first (touch: the buttons before the question)
 
 
 @dataclass(frozen=True, slots=True)
@@ -170,6 +175,9 @@ class PatientProfile:
             )
             channel = channels.get(listen.channel, Rate())
             channels[listen.channel] = channel.add(listen.answered and listen.plausible)
+            if listen.offered == "touch":  # the tablet first: did it work (not a tap after)?
+                first = channels.get(TOUCH_FIRST, Rate())
+                channels[TOUCH_FIRST] = first.add(listen.answered and listen.plausible)
             walk = walk.add(listen.walked_away)
         return replace(self, sessions=self.sessions + 1, kinds=kinds, components=components,
                        channels=channels, walk_away=walk, overall=overall)  # fmt: skip
@@ -328,6 +336,7 @@ def listens_of_journal(
                     attempt=int(record.get("attempt") or 1),
                     latency_s=latency.pop(act, None),
                     walked_away=act in lost,
+                    offered=offered.get(act, "voice"),
                 )
             )
             lost.discard(act)

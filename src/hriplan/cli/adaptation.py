@@ -23,7 +23,7 @@ def adaptation_command(
     """Patients with hidden traits, several sessions each, with and without adaptation on
     the same seeds (runs locally): reductions with 95 % CIs and the admissibility checks."""
     from hriplan.errors import HriplanError
-    from hriplan.experiments.adaptation import run_adaptation, write_outputs
+    from hriplan.experiments.adaptation import METRICS, run_adaptation, write_outputs
 
     if patients < 1 or sessions < 1:
         raise HriplanError(
@@ -41,13 +41,18 @@ def adaptation_command(
             f"--json {json_out}: cannot write it ({error.strerror or error})",
             hint="choose a writable path",
         ) from error
-    for metric in ("duration_s", "missed_items", "repetitions", "clinician_calls"):
+    for metric in METRICS:
         low, high = result[metric]["reduction_ci95"]
         typer.echo(f"{metric}: reduced {result[metric]['reduction']:.1%} [{low:.1%}, {high:.1%}]")
     same = result["duration_same_items"]
     low, high = same["reduction_ci95"]
     typer.echo(f"duration, sessions reaching the same items ({same['sessions']}): reduced "
                f"{same['reduction']:.1%} [{low:.1%}, {high:.1%}]")  # fmt: skip
+    for trait, figures in result["duration_by_trait"].items():
+        low, high = figures["reduction_ci95"]
+        typer.echo(f"  duration, {trait}: {figures['without_mean']:.0f} s -> "
+                   f"{figures['with_mean']:.0f} s, reduced {figures['reduction']:.1%} "
+                   f"[{low:.1%}, {high:.1%}]")  # fmt: skip
     typer.echo(f"consistent score changes: {result['consistent_score_changes']}, "
                f"item order changes: {result['item_order_changes']}")  # fmt: skip
     typer.echo("wrote " + ", ".join(map(str, written)))

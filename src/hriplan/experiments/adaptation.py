@@ -36,6 +36,11 @@ TRAITS: Mapping[str, PatientTraits] = {
     "consistent": PatientTraits(),
 }
 
+#: What is compared between the two arms. A clinician call is the robot's end-of-session
+#: "please review" (``CallSupervisor``), which the general domain makes whenever a component
+#: was skipped; ``ended_early`` counts sessions the robot gave up on (too many failed ones).
+METRICS = ("duration_s", "missed_items", "repetitions", "clinician_calls", "ended_early")
+
 TODAY = dt.date(2026, 6, 1)
 NOW = dt.time(10, 0)
 
@@ -48,6 +53,7 @@ class SessionFigures:
     missed_items: int
     repetitions: int
     clinician_calls: int
+    ended_early: int  # 1: too many failed components, the robot gave up (and called)
     score: Any
     items: tuple[str, ...]  # acts in the order first said
     wording: tuple[tuple[str, int, str], ...]  # (act, repetition, text) said
@@ -55,7 +61,7 @@ class SessionFigures:
     def to_dict(self) -> dict[str, Any]:
         return {"duration_s": round(self.duration_s, 2), "missed_items": self.missed_items,
                 "repetitions": self.repetitions, "clinician_calls": self.clinician_calls,
-                "score": self.score}  # fmt: skip
+                "ended_early": self.ended_early, "score": self.score}  # fmt: skip
 
 
 def figures(
@@ -71,10 +77,12 @@ def figures(
     usable = {a.act for a in outcome.answers if a.value is not None and a.plausible}
     items: list[str] = []
     wording: set[tuple[str, int, str]] = set()
-    repetitions = calls = 0
+    repetitions = calls = ended_early = 0
     for record in records:
         if record.get("type") != "action":
             continue
+        if str(record.get("step", "")).startswith("(raise-max-component-failed-event"):
+            ended_early = 1
         for command in record.get("commands") or ():
             kind = command.get("type")
             if kind == "call_supervisor":
@@ -94,6 +102,7 @@ def figures(
         missed_items=len(required - usable),
         repetitions=repetitions,
         clinician_calls=calls,
+        ended_early=ended_early,
         score={"total": total, "summary": summary},
         items=tuple(items),
         wording=tuple(sorted(wording)),
@@ -161,7 +170,7 @@ def report(
     by_patient = {p: [r for r in rows if r["patient"] == p] for p in patients}
     rng = random.Random(seed)
     out: dict[str, Any] = {"task": task, "patients": len(patients), "sessions": len(rows)}
-    for metric in ("duration_s", "missed_items", "repetitions", "clinician_calls"):
+    for metric in METRICS:
         point = _reduction(rows, metric)
         draws = []
         for _ in range(resamples):
@@ -189,12 +198,28 @@ def report(
         "reduction": _reduction(same, "duration_s"),
         "reduction_ci95": [draws[int(0.025 * len(draws))], draws[int(0.975 * len(draws)) - 1]],
     }
+    # the same, per trait: where adaptation saves time, and where completing more items costs it
+    out["duration_by_trait"] = {}
+    for trait in sorted({str(r["trait"]) for r in rows}):
+        group = sorted({str(r["patient"]) for r in rows if r["trait"] == trait})
+        draws = sorted(
+            _reduction([r for p in rng.choices(group, k=len(group)) for r in by_patient[p]],
+                       "duration_s")
+            for _ in range(resamples)
+        )  # fmt: skip
+        chosen = [r for r in rows if r["trait"] == trait]
+        out["duration_by_trait"][trait] = {
+            "without_mean": _mean([float(r["without"]["duration_s"]) for r in chosen]),
+            "with_mean": _mean([float(r["with"]["duration_s"]) for r in chosen]),
+            "reduction": _reduction(chosen, "duration_s"),
+            "reduction_ci95": [draws[int(0.025 * len(draws))], draws[int(0.975 * len(draws)) - 1]],
+        }
     out["duration_reduction_ci95"] = out["duration_s"]["reduction_ci95"]
     out["missed_items_reduction_ci95"] = out["missed_items"]["reduction_ci95"]
     out["by_trait"] = {
         trait: {
             metric: _reduction([r for r in rows if r["trait"] == trait], metric)
-            for metric in ("duration_s", "missed_items", "repetitions", "clinician_calls")
+            for metric in METRICS
         }
         for trait in sorted({str(r["trait"]) for r in rows})
     }
@@ -238,7 +263,7 @@ def write_outputs(result: Mapping[str, Any], json_path: Path, plots: Path | None
         return written
     plots.mkdir(parents=True, exist_ok=True)
     traits = list(result["by_trait"])
-    metrics = ("duration_s", "missed_items", "repetitions", "clinician_calls")
+    metrics = METRICS
     figure, axes = plt.subplots(1, len(metrics), figsize=(14, 3.5), sharey=False)
     for axis, metric in zip(axes, metrics, strict=True):
         values = [100 * result["by_trait"][t][metric] for t in traits]
