@@ -12,10 +12,16 @@ interaction exactly, and one bad session does not change it:
   latencies, at least ``LONG_LISTEN_S`` (the latencies seen were cut off by the listen);
   once the longer listen stops the time-outs, the latencies alone keep it (the quantile
   is above the default listen), so the rule does not switch on and off;
+* answers reliably quick (any patient, a consistent one too) → a listen just longer than
+  the patient's answers take, never below ``QUICK_LISTEN_FLOOR_S`` nor the longest answer
+  seen plus a grace, once ``MIN_QUICK_ANSWERS`` answers are known and only when it is
+  clearly shorter than the task's: a patient who answers within a few seconds does not
+  need 15 s of silence before the question is said again;
 * walking away → the patient is called back at once.
 
 Timed items (an answer with ``max_seconds``) never get another listen: their limit is
-clinical.
+clinical; watched acts (stages, poses) keep theirs too (how long an answer takes says
+nothing about how long a movement does).
 """
 
 from __future__ import annotations
@@ -25,6 +31,8 @@ from collections.abc import Collection
 
 from hriplan.adaptation.profiles import TOUCH_FIRST, Mean, PatientProfile
 from hriplan.adaptation.settings import LISTEN_TIMEOUT_RANGE_S, ActAdaptation, Adaptation
+from hriplan.errors import HriplanError
+from hriplan.model.answers import kind_of
 from hriplan.model.compiler import CompiledTask
 
 #: How sure the posterior must be before a rule changes anything.
@@ -49,6 +57,17 @@ LATENCY_Z = 1.645
 LISTEN_GRACE_S = 1.0
 #: The listen of an act whose task gives none (``execution.session.DEFAULT_LISTEN_TIMEOUT_S``).
 DEFAULT_LISTEN_S = 15.0
+
+#: A quick patient's listen: answered listens needed first (with n answers seen, the next
+#: one is later than all of them with probability 1 / (n + 1), whatever their distribution:
+#: under 5 % from 20 on, before the quantile and the grace add their margins) ...
+MIN_QUICK_ANSWERS = 20
+#: ... the shortest such listen: for a patient who hears well, silence may be thought (a
+#: recall, a subtraction), so a second above the voice-fails floor (5 s) ...
+QUICK_LISTEN_FLOOR_S = 6.0
+#: ... and it must be at most this share of the task's listen (else nothing changes: a
+#: second or two saved is not worth a different interaction).
+QUICK_LISTEN_SHARE = 0.8
 
 
 def decide(
@@ -99,8 +118,15 @@ def decide(
             settings["listen_timeout_s"] = min(quantile, LISTEN_TIMEOUT_RANGE_S[1])
             reasons.append(f"answers take up to {quantile:.0f} s")
         elif "volume" in settings and quantile is not None and quantile < DEFAULT_LISTEN_S:
-            settings["listen_timeout_s"] = max(quantile, LISTEN_TIMEOUT_RANGE_S[0])
+            longest = latency.high if latency is not None and latency.high is not None else 0.0
+            listen = _half_up(max(quantile, longest + LISTEN_GRACE_S, LISTEN_TIMEOUT_RANGE_S[0]))
+            settings["listen_timeout_s"] = min(listen, DEFAULT_LISTEN_S)
             reasons.append(f"answers come within {quantile:.0f} s; silence means not heard")
+        elif kind_of(act.answer.type).expect == "answer":
+            quick = _quick_listen(profile, act.answer.type, DEFAULT_LISTEN_S)
+            if quick is not None:
+                settings["listen_timeout_s"], reason = quick
+                reasons.append(reason)
         if settings:
             acts[act.name] = ActAdaptation(reasons=tuple(reasons), **settings)  # type: ignore[arg-type]
     walk = profile.walk_away
@@ -112,12 +138,64 @@ def decide(
     )
 
 
-def _latency_quantile(latency: Mean | None) -> float | None:
-    """A listen length covering nearly all of the patient's answer latencies (seconds,
-    rounded up to half a second): mean + ``LATENCY_Z`` sd (widened for a small sample)
-    plus ``LISTEN_GRACE_S``; none without enough latencies."""
+def _quick_listen(
+    profile: PatientProfile, kind: str, task_listen_s: float
+) -> tuple[float, str] | None:
+    """The listen of an act of answer ``kind`` for a patient whose answers are reliably
+    quick, and why; none when the evidence is short or the saving small.
+
+    The latencies are the kind's own once it has ``MIN_QUICK_ANSWERS`` of them, else those
+    of every answered (not watched) kind pooled; the listen is the larger of the latency
+    quantile (with its grace), the longest answer seen plus the grace and the floor."""
+    latency = profile.kind(kind).latency_s
+    if latency.n < MIN_QUICK_ANSWERS:
+        latency = _answer_latencies(profile)
+    if latency.n < MIN_QUICK_ANSWERS or latency.high is None:
+        return None
+    within = _latency_q95(latency)
+    if within is None:
+        return None
+    listen = _half_up(
+        max(within + LISTEN_GRACE_S, latency.high + LISTEN_GRACE_S, QUICK_LISTEN_FLOOR_S)
+    )
+    if listen > QUICK_LISTEN_SHARE * task_listen_s:
+        return None
+    return listen, (
+        f"answers within {within:.1f} s in 95 % of {latency.n} answers (longest "
+        f"{latency.high:.1f} s) → listens {listen:g} s instead of {task_listen_s:g} s"
+    )
+
+
+def _answer_latencies(profile: PatientProfile) -> Mean:
+    """The latencies of every answer kind the patient answered (not stages or poses)."""
+    pooled = Mean()
+    for name, behaviour in sorted(profile.kinds.items()):
+        try:
+            answered = kind_of(name).expect == "answer"
+        except HriplanError:  # a kind this installation does not know: not evidence here
+            continue
+        if answered:
+            pooled = pooled.merge(behaviour.latency_s)
+    return pooled
+
+
+def _latency_q95(latency: Mean | None) -> float | None:
+    """Mean + ``LATENCY_Z`` sd of the patient's answer latencies, widened for a small sample
+    (95 % of the next answers come sooner if they are normal); none without two of them."""
     if latency is None or latency.mean is None or latency.stderr is None:
         return None
     sd = latency.stderr * math.sqrt(latency.n)
-    high = latency.mean + LATENCY_Z * sd * math.sqrt(1 + 1 / latency.n) + LISTEN_GRACE_S
-    return math.ceil(2 * high) / 2
+    return latency.mean + LATENCY_Z * sd * math.sqrt(1 + 1 / latency.n)
+
+
+def _latency_quantile(latency: Mean | None) -> float | None:
+    """A listen length covering nearly all of the patient's answer latencies (seconds,
+    rounded up to half a second): ``_latency_q95`` plus ``LISTEN_GRACE_S``; none without
+    enough latencies."""
+    within = _latency_q95(latency)
+    return None if within is None else _half_up(within + LISTEN_GRACE_S)
+
+
+def _half_up(seconds: float) -> float:
+    """Rounded up to half a second (what a listen is set to)."""
+    return math.ceil(2 * seconds) / 2

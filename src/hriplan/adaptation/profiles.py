@@ -76,11 +76,13 @@ class Rate:
 
 @dataclass(frozen=True, slots=True)
 class Mean:
-    """A running mean with its standard error (attempts needed, latency in seconds)."""
+    """A running mean with its standard error (attempts needed, latency in seconds), and
+    the largest value seen (``high``: a listen is never made shorter than that)."""
 
     n: int = 0
     total: float = 0.0
     squares: float = 0.0
+    high: float | None = None
 
     @property
     def mean(self) -> float | None:
@@ -95,11 +97,18 @@ class Mean:
         return math.sqrt(var / self.n)
 
     def add(self, value: float) -> Mean:
-        return Mean(self.n + 1, self.total + value, self.squares + value * value)
+        high = value if self.high is None else max(self.high, value)
+        return Mean(self.n + 1, self.total + value, self.squares + value * value, high)
+
+    def merge(self, other: Mean) -> Mean:
+        """The values of both (pooling answer kinds)."""
+        highs = [h for h in (self.high, other.high) if h is not None]
+        return Mean(self.n + other.n, self.total + other.total, self.squares + other.squares,
+                    max(highs) if highs else None)  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
         return {"n": self.n, "total": self.total, "squares": self.squares,
-                "mean": self.mean, "stderr": self.stderr}  # fmt: skip
+                "mean": self.mean, "stderr": self.stderr, "max": self.high}  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -259,7 +268,9 @@ def _rate(data: Mapping[str, Any]) -> Rate:
 
 
 def _mean(data: Mapping[str, Any]) -> Mean:
-    return Mean(int(data["n"]), float(data["total"]), float(data["squares"]))
+    high = data.get("max")  # absent from profiles written before it was kept: unknown
+    return Mean(int(data["n"]), float(data["total"]), float(data["squares"]),
+                None if high is None else float(high))  # fmt: skip
 
 
 def _behaviour(data: Mapping[str, Any]) -> Behaviour:

@@ -60,8 +60,10 @@ def run_patient(
     planner: Planner | None = None,
     adaptation: Adaptation | None = None,
 ) -> SessionOutcome:
-    """One simulated session of a patient with ``traits`` (``run_simulated`` plus traits);
-    ``adaptation`` is only written to the journal header (``prepared`` already has it)."""
+    """One simulated session of a patient with ``traits`` (``run_simulated`` plus traits),
+    whose journal carries the virtual clock (a profile learns latencies from it, for a
+    patient without traits too; the session itself is ``run_simulated``'s); ``adaptation``
+    is only written to the journal header (``prepared`` already has it)."""
     extra: dict[str, Any] = {}
     if adaptation is not None and not adaptation.is_empty:
         extra["adaptation"] = {**adaptation.to_dict(), "summary": adaptation.summary()}
@@ -73,4 +75,5 @@ def run_patient(
         journal=journal,
         traits=traits,
         header_extra=extra,
+        robot_clock=True,
     )

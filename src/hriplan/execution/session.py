@@ -689,9 +689,12 @@ def run_simulated(
     plan_observer: Callable[[State, Plan, str], None] | None = None,
     traits: PatientTraits | None = None,
     header_extra: Mapping[str, Any] | None = None,
+    robot_clock: bool = False,
 ) -> SessionOutcome:
     """One session against the simulated patient (with hidden ``traits``, if any), in
-    virtual time; ``header_extra`` adds fields to the journal's session record."""
+    virtual time; ``header_extra`` adds fields to the journal's session record;
+    ``robot_clock`` stamps the virtual clock on the journal (``RobotClockJournal``; always
+    for a patient with traits) so a profile can learn how long answers took."""
     started = time.perf_counter()
     planner = planner or get_planner(planner_name)
     errors = errors if errors is not None else prepared.errors
@@ -710,7 +713,7 @@ def run_simulated(
     )
     sink.write({**header, **(header_extra or {})})
     robot = simulated_robot(prepared, seed, errors, traits=traits)
-    if robot.traits is not None:  # a trait patient's journal tells how long answers took
+    if robot_clock or robot.traits is not None:  # the journal tells how long answers took
         sink = RobotClockJournal(sink, robot.now)
     robot.connect(SessionInfo(session_id=session_id, task=prepared.name, lang=prepared.lang))
     core = new_core(

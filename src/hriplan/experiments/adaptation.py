@@ -223,6 +223,12 @@ def report(
         }
         for trait in sorted({str(r["trait"]) for r in rows})
     }
+    # sessions run with some adaptation, per trait (the first of each patient cannot be)
+    out["adapted_sessions_by_trait"] = {
+        trait: sum(bool(r["adapted_acts"] or r["call_back_soon"]) for r in rows
+                   if r["trait"] == trait)
+        for trait in sorted({str(r["trait"]) for r in rows})
+    }  # fmt: skip
     consistent = [r for r in rows if r["trait"] == "consistent"]
     out["consistent_sessions"] = len(consistent)
     out["consistent_score_changes"] = sum(not r["same_score"] for r in consistent)

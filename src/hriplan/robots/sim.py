@@ -284,9 +284,18 @@ class SimulatedRobot:
 
         An event happens at an instant inside the command (drawn uniformly over its
         duration): ``cancel`` right after rewinds the clock to it."""
-        self._commands += 1
+        # the robot setting its voice and listen for an adapted act is no moment of the
+        # interaction: the patient neither leaves during it nor counts it (so the patient of
+        # an adapted session leaves at the same question as the same one without adaptation)
+        configuring = isinstance(command, RunBehavior) and command.name == ADAPT_BEHAVIOR
+        self._commands += 0 if configuring else 1
         events: list[Percept] = []
-        if self._lose_at is not None and self._commands >= self._lose_at and self._present:
+        if (
+            not configuring
+            and self._lose_at is not None
+            and self._commands >= self._lose_at
+            and self._present
+        ):
             self._lose_at = None
             self._present = False
             events.append(PersonLost())
@@ -295,7 +304,12 @@ class SimulatedRobot:
         terminal: Percept | None = None
         if self.traits is not None:
             traits = self.traits
-            if traits.wander and self._present and self._trait_rng.random() < traits.wander:
+            if (
+                traits.wander
+                and not configuring
+                and self._present
+                and self._trait_rng.random() < traits.wander
+            ):
                 self._present = False
                 events.append(PersonLost())
             if isinstance(command, ShowOptions):
