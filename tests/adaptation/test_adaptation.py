@@ -11,7 +11,12 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from hriplan.adaptation.policy import decide
+from hriplan.adaptation.policy import (
+    DEFAULT_LISTEN_S,
+    MIN_QUICK_ANSWERS,
+    QUICK_LISTEN_FLOOR_S,
+    decide,
+)
 from hriplan.adaptation.profiles import (
     Listen,
     PatientProfile,
@@ -111,20 +116,25 @@ def test_adapted_plan_explains_the_adaptation(mmse: object) -> None:
     assert [s.split()[2].rstrip(")") for s in plain] == [s.split()[2].rstrip(")") for s in ours]
 
 
-def test_policy_leaves_consistent_patients_alone_and_adapts_hearing_loss(mmse: object) -> None:
+def test_policy_only_shortens_consistent_listens_and_adapts_hearing_loss(mmse: object) -> None:
     compiled = mmse.compiled  # type: ignore[attr-defined]
     kinds = kinds_of(compiled)
     buttons = {n for n, a in mmse.script.acts.items() if a.options}  # type: ignore[attr-defined]
-    for traits, adapted in ((PatientTraits(), False), (PatientTraits(hearing=0.6), True)):
+    for traits, hearing in ((PatientTraits(), False), (PatientTraits(hearing=0.6), True)):
         profile = PatientProfile("p")
         for seed in (11, 12):
             journal = MemoryJournal()
             run_patient(mmse, seed=seed, traits=traits, journal=journal)  # type: ignore[arg-type]
             profile = profile.learn(listens_of_journal(journal.records, kinds))
         decision = decide(profile, compiled, buttons)
-        assert (not decision.is_empty) is adapted
-        if adapted:
-            assert any("not understood" in line for line in decision.summary())
+        assert not decision.is_empty
+        assert any("not understood" in line for line in decision.summary()) is hearing
+        if not hearing:  # voice, volume and calling back as today: only the listen is shorter
+            assert not decision.call_back_soon
+            for act in decision.acts.values():
+                assert (act.channel, act.volume, act.speech_rate) == ("voice", 1.0, 1.0)
+                assert act.listen_timeout_s is not None
+                assert act.listen_timeout_s < DEFAULT_LISTEN_S
 
 
 def test_small_evaluation_keeps_scores_and_items() -> None:
@@ -137,7 +147,10 @@ def test_small_evaluation_keeps_scores_and_items() -> None:
     assert len(result["duration_reduction_ci95"]) == 2
     assert set(result["duration_by_trait"]) == {"consistent", "hearing_loss", "slow",
                                                 "tablet_averse", "wanderer"}  # fmt: skip
-    assert result["duration_by_trait"]["consistent"]["reduction"] == 0.0
+    # the first session has no profile; the second of a consistent patient may listen less
+    assert result["consistent_adapted_sessions"] <= 1
+    assert result["duration_by_trait"]["consistent"]["reduction"] >= 0.0
+    assert result["rows"][0]["adaptation"] == []
     assert "ended_early" in result
 
 
@@ -262,7 +275,7 @@ def _listens_of(decision: Adaptation) -> set[float | None]:
 
 
 def test_listen_follows_the_patients_latency(mmse: object) -> None:
-    from hriplan.adaptation.policy import DEFAULT_LISTEN_S, LONG_LISTEN_S
+    from hriplan.adaptation.policy import LONG_LISTEN_S
 
     compiled = mmse.compiled  # type: ignore[attr-defined]
     steady = [6.0 + 18.0 * i / 39 for i in range(40)]  # a slow responder: 6-24 s
@@ -280,8 +293,8 @@ def test_listen_follows_the_patients_latency(mmse: object) -> None:
     (short,) = _listens_of(heard)
     assert short is not None and 5.0 <= short < DEFAULT_LISTEN_S
     assert any("silence means not heard" in line for line in heard.summary())
-    # quick answers alone, voice working: nothing changes (a consistent patient)
-    assert decide(_profile(quick), compiled).is_empty
+    # quick answers alone, voice working: the quick listen (a consistent patient)
+    assert _listens_of(decide(_profile(quick), compiled)) == {QUICK_LISTEN_FLOOR_S}
 
 
 STAGES = {"motor", "drawing", "detection", "pose"}  # watched, not answered: slow does not apply
@@ -294,10 +307,18 @@ def test_trait_journal_carries_the_virtual_clock(mmse: object) -> None:
     spoken = [x for x in listens_of_journal(journal.records, kinds) if x.kind not in STAGES]
     latencies = [x.latency_s for x in spoken if x.answered]  # answers by voice: 6-15 s
     assert latencies and all(s is not None and 6.0 <= s <= 15.0 + 0.2 for s in latencies)
-    # a patient without traits: today's journal, no virtual clock in it
-    plain = MemoryJournal()
+    # a patient without traits: today's journal plus the virtual clock (today's session)
+    plain, today = MemoryJournal(), MemoryJournal()
     run_patient(mmse, seed=3, traits=PatientTraits(), journal=plain)  # type: ignore[arg-type]
-    assert not any("robot_at" in r for r in plain.records)
+    run_simulated(mmse, seed=3, journal=today)  # type: ignore[arg-type]
+    assert not any("robot_at" in r for r in today.records)
+    assert all("robot_at" in r for r in plain.records if r["type"] in {"action", "percepts"})
+    wall = {"robot_at", "at", "started_at", "planning_s"}  # wall-clock times
+
+    def timeless(records: list[dict[str, Any]]) -> list[dict[str, Any]]:
+        return [{k: v for k, v in r.items() if k not in wall} for r in records]
+
+    assert timeless(plain.records) == timeless(today.records)
 
 
 def test_slow_listen_never_outlasts_its_timeout() -> None:
@@ -337,3 +358,102 @@ def test_touch_first_is_judged_by_how_it_went(mmse: object) -> None:
     averse = base.learn(refused)
     assert averse.channel(TOUCH_FIRST).misses == 10
     assert all(a.channel == "voice" for a in decide(averse, compiled, buttons).acts.values())
+
+
+def _answer_acts(compiled: Any) -> set[str]:
+    """Acts answered by voice or touch, with no time limit (the quick listen's acts)."""
+    from hriplan.model.answers import kind_of
+
+    return {
+        a.name
+        for a in compiled.interaction.all_acts()
+        if a.answer is not None and a.requires_response and not a.behavior
+        and not a.answer.max_seconds and kind_of(a.answer.type).expect == "answer"
+    }  # fmt: skip
+
+
+def test_consistent_patient_gets_a_quick_listen_and_keeps_the_score(mmse: object) -> None:
+    compiled = mmse.compiled  # type: ignore[attr-defined]
+    kinds = kinds_of(compiled)
+    profile = PatientProfile("p")
+    for seed in (11, 12):
+        journal = MemoryJournal()
+        run_patient(mmse, seed=seed, traits=PatientTraits(), journal=journal)  # type: ignore[arg-type]
+        profile = profile.learn(listens_of_journal(journal.records, kinds))
+    decision = decide(profile, compiled)
+    quick = _answer_acts(compiled)
+    assert set(decision.acts) == quick  # every answered act, and only those
+    assert _listens_of(decision) == {QUICK_LISTEN_FLOOR_S}
+    line = decision.summary()[0]
+    assert "in 95 % of" in line and f"instead of {DEFAULT_LISTEN_S:g} s" in line
+    # seed 22: the patient walks away mid-session (the error model's 10 %), the hard case
+    # for common random numbers: same answers, same score, shorter
+    adapted = prepare_adapted(mmse, decision)  # type: ignore[arg-type]
+    base_journal, journal = MemoryJournal(), MemoryJournal()
+    plain = run_patient(mmse, seed=22, traits=PatientTraits(), journal=base_journal)  # type: ignore[arg-type]
+    ours = run_patient(adapted, seed=22, traits=PatientTraits(), journal=journal,
+                       adaptation=decision)  # fmt: skip
+    lost = [r for r in base_journal.records if r["type"] == "percepts"
+            and any(i.get("type") == "person_lost" for i in r.get("items") or ())]  # fmt: skip
+    assert lost
+    assert [a.to_dict() for a in ours.answers] == [a.to_dict() for a in plain.answers]
+    assert ours.scores == plain.scores
+    assert ours.drive.robot_seconds < plain.drive.robot_seconds
+    listens = [c for r in journal.records if r["type"] == "action" for c in r["commands"]
+               if c["type"] == "listen" and c["act_id"] in quick]  # fmt: skip
+    assert listens and all(c["timeout_s"] == QUICK_LISTEN_FLOOR_S for c in listens)
+
+
+def test_quick_listen_needs_enough_answers_and_spares_the_slowest(mmse: object) -> None:
+    compiled = mmse.compiled  # type: ignore[attr-defined]
+    quick = [1.0 + 3.0 * (i % 7) / 6 for i in range(MIN_QUICK_ANSWERS)]
+    assert decide(_profile(quick[:-1]), compiled).is_empty  # one answer short: nothing
+    assert _listens_of(decide(_profile(quick), compiled)) == {QUICK_LISTEN_FLOOR_S}
+    # never shorter than the longest answer seen plus the grace
+    once_late = decide(_profile([*quick, 8.2]), compiled)
+    assert _listens_of(once_late) == {9.5}
+    # a saving under a fifth of the listen is no reason to change the interaction
+    assert decide(_profile([*quick, 11.5]), compiled).is_empty
+    # watched acts (a drawing, a movement) keep the task's listen
+    watched = {a.name for a in compiled.interaction.all_acts()
+               if a.answer is not None and a.answer.type in {"motor", "drawing"}}  # fmt: skip
+    assert watched and not watched & set(decide(_profile(quick), compiled).acts)
+
+
+def test_quick_listen_leaves_timed_items_alone(tmp_path: Path) -> None:
+    source = Path(__file__).parents[1] / "execution" / "data" / "mini.yaml"
+    text = source.read_text(encoding="utf-8").replace(
+        "answer: {type: year, correct: {today: year}, required: correct, points: 1}",
+        "answer: {type: year, correct: {today: year}, required: correct, points: 1, "
+        "max_seconds: 20}",
+    )
+    assert "max_seconds" in text
+    timed = tmp_path / "timed.yaml"
+    timed.write_text(text, encoding="utf-8")
+    compiled = compile_task(timed)
+    decision = decide(_profile([1.0 + 0.1 * i for i in range(30)]), compiled)
+    year = next(a.name for a in compiled.interaction.all_acts()
+                if a.answer is not None and a.answer.type == "year")  # fmt: skip
+    assert year not in decision.acts
+    assert decision.acts and _listens_of(decision) == {QUICK_LISTEN_FLOOR_S}
+
+
+def test_configuring_an_adapted_act_is_no_moment_to_walk_away() -> None:
+    from hriplan.robots.base import PersonLost, RunBehavior, SessionInfo
+    from hriplan.robots.base import Say as SayCommand
+    from hriplan.robots.sim import ErrorModel, SimulatedRobot
+
+    def lost_at(adapt: bool) -> int:
+        robot = SimulatedRobot(4, ErrorModel(person_lost=1.0), horizon=8)
+        robot.connect(SessionInfo(session_id="s", task="t", lang="en"))
+        said = 0
+        for n in range(40):
+            if adapt:
+                robot.perform(RunBehavior(name="adapt", args=(("act", f"a{n}"),), id=2 * n))
+            said += 1
+            percepts = robot.perform(SayCommand(text="hello", act_id=f"a{n}", id=2 * n + 1))
+            if any(isinstance(p, PersonLost) for p in percepts):
+                return said
+        raise AssertionError("the patient never left")
+
+    assert lost_at(True) == lost_at(False)
