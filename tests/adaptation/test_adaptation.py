@@ -163,9 +163,10 @@ def test_full_evaluation_meets_the_bars(tmp_path: Path) -> None:
     assert result["consistent_score_changes"] == 0
     assert result["item_order_changes"] == 0
     assert result["missed_items_reduction_ci95"][0] > 0
-    # over all sessions duration is not reduced (docs/adaptation.md: unadapted sessions of
-    # slow responders end early); like for like it is
+    assert result["duration_reduction_ci95"][0] > 0  # stratified; pooled: docs/adaptation.md
     assert result["duration_same_items"]["reduction_ci95"][0] > 0
+    assert result["consistent_adapted_sessions"] > 0
+    assert result["duration_by_trait"]["consistent"]["reduction_ci95"][0] > 0
 
 
 def test_cli_writes_the_report(tmp_path: Path) -> None:
@@ -287,6 +288,10 @@ def test_listen_follows_the_patients_latency(mmse: object) -> None:
     # the long listen stopped the time-outs: the latencies alone keep it (no flip-flop)
     kept = decide(_profile(steady, timeouts=10), compiled)
     assert _listens_of(kept) == {listen}
+    # latencies cut off by a 20 s listen put the quantile under 15 s: the longest answer
+    # seen still keeps the listen above it (it does not shrink back session by session)
+    censored = [6.0 + 6.0 * i / 37 for i in range(38)] + [19.0, 19.5]
+    assert _listens_of(decide(_profile(censored), compiled)) == {20.5}
     # voice fails a quick patient: a listen just long enough, never below the clinical floor
     quick = [0.9 + 3.0 * i / 39 for i in range(40)]
     heard = decide(_profile(quick, not_heard=20), compiled)
@@ -446,14 +451,12 @@ def test_configuring_an_adapted_act_is_no_moment_to_walk_away() -> None:
     def lost_at(adapt: bool) -> int:
         robot = SimulatedRobot(4, ErrorModel(person_lost=1.0), horizon=8)
         robot.connect(SessionInfo(session_id="s", task="t", lang="en"))
-        said = 0
         for n in range(40):
             if adapt:
                 robot.perform(RunBehavior(name="adapt", args=(("act", f"a{n}"),), id=2 * n))
-            said += 1
             percepts = robot.perform(SayCommand(text="hello", act_id=f"a{n}", id=2 * n + 1))
             if any(isinstance(p, PersonLost) for p in percepts):
-                return said
+                return n
         raise AssertionError("the patient never left")
 
     assert lost_at(True) == lost_at(False)

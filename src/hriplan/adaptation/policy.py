@@ -105,23 +105,27 @@ def decide(
         if latency is None and profile.overall.latency_s.n >= MIN_LATENCIES:
             latency = profile.overall.latency_s
         quantile = _latency_quantile(latency)
+        # what the listen must cover: the quantile, and never less than the longest answer
+        # seen plus the grace (latencies under a listen are cut off by it: without this, a
+        # longer listen would shrink session by session towards the default again)
+        reach = quantile
+        if quantile is not None and latency is not None and latency.high is not None:
+            reach = max(quantile, _half_up(latency.high + LISTEN_GRACE_S))
         if act.answer.max_seconds:
             pass  # a timed item's limit is clinical
         elif timeout.prob_above(TIMEOUT_RATE) >= CONFIDENCE:
-            listen = max(LONG_LISTEN_S, quantile or 0.0)
+            listen = max(LONG_LISTEN_S, reach or 0.0)
             settings["listen_timeout_s"] = min(listen, LISTEN_TIMEOUT_RANGE_S[1])
             reasons.append(f"answers to {about} time out {timeout.mean:.0%} of the time")
-            if quantile is not None and quantile > LONG_LISTEN_S:
-                reasons.append(f"answers take up to {quantile:.0f} s")
-        elif quantile is not None and quantile > DEFAULT_LISTEN_S:
+            if reach is not None and reach > LONG_LISTEN_S:
+                reasons.append(f"answers take up to {reach:g} s")
+        elif reach is not None and reach > DEFAULT_LISTEN_S:
             # fewer time-outs once the listen is longer: the latencies still say it
-            settings["listen_timeout_s"] = min(quantile, LISTEN_TIMEOUT_RANGE_S[1])
-            reasons.append(f"answers take up to {quantile:.0f} s")
-        elif "volume" in settings and quantile is not None and quantile < DEFAULT_LISTEN_S:
-            longest = latency.high if latency is not None and latency.high is not None else 0.0
-            listen = _half_up(max(quantile, longest + LISTEN_GRACE_S, LISTEN_TIMEOUT_RANGE_S[0]))
-            settings["listen_timeout_s"] = min(listen, DEFAULT_LISTEN_S)
-            reasons.append(f"answers come within {quantile:.0f} s; silence means not heard")
+            settings["listen_timeout_s"] = min(reach, LISTEN_TIMEOUT_RANGE_S[1])
+            reasons.append(f"answers take up to {reach:g} s")
+        elif "volume" in settings and reach is not None and reach < DEFAULT_LISTEN_S:
+            settings["listen_timeout_s"] = max(reach, LISTEN_TIMEOUT_RANGE_S[0])
+            reasons.append(f"answers come within {reach:g} s; silence means not heard")
         elif kind_of(act.answer.type).expect == "answer":
             quick = _quick_listen(profile, act.answer.type, DEFAULT_LISTEN_S)
             if quick is not None:

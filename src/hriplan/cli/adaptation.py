@@ -43,7 +43,9 @@ def adaptation_command(
         ) from error
     for metric in METRICS:
         low, high = result[metric]["reduction_ci95"]
-        typer.echo(f"{metric}: reduced {result[metric]['reduction']:.1%} [{low:.1%}, {high:.1%}]")
+        plow, phigh = result[metric]["reduction_ci95_pooled"]
+        typer.echo(f"{metric}: reduced {result[metric]['reduction']:.1%} [{low:.1%}, {high:.1%}]"
+                   f" (pooled bootstrap [{plow:.1%}, {phigh:.1%}])")  # fmt: skip
     same = result["duration_same_items"]
     low, high = same["reduction_ci95"]
     typer.echo(f"duration, sessions reaching the same items ({same['sessions']}): reduced "

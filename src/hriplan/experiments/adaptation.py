@@ -165,54 +165,53 @@ def run_adaptation(
 def report(
     rows: Sequence[Mapping[str, Any]], *, task: str, seed: int, resamples: int
 ) -> dict[str, Any]:
-    """Reductions with bootstrap CIs (resampling patients) and the admissibility checks."""
+    """Reductions with bootstrap CIs and the admissibility checks.
+
+    The population is stratified by design (the same number of patients per trait), so the
+    CIs resample patients within each trait (a stratified bootstrap: every resample is a
+    population of the same make-up, and only the patients drawn vary);
+    ``reduction_ci95_pooled`` resamples patients regardless of trait (a resample may hold
+    twice the slow responders, whose adapted sessions are longer), for comparison."""
     patients = sorted({str(r["patient"]) for r in rows})
     by_patient = {p: [r for r in rows if r["patient"] == p] for p in patients}
+    strata = [
+        sorted({str(r["patient"]) for r in rows if r["trait"] == trait})
+        for trait in sorted({str(r["trait"]) for r in rows})
+    ]
     rng = random.Random(seed)
-    out: dict[str, Any] = {"task": task, "patients": len(patients), "sessions": len(rows)}
+    out: dict[str, Any] = {
+        "task": task,
+        "patients": len(patients),
+        "sessions": len(rows),
+        "ci_method": "bootstrap of patients within traits (stratified)",
+    }
     for metric in METRICS:
-        point = _reduction(rows, metric)
-        draws = []
-        for _ in range(resamples):
-            sample = [r for p in rng.choices(patients, k=len(patients)) for r in by_patient[p]]
-            draws.append(_reduction(sample, metric))
-        draws.sort()
-        low, high = draws[int(0.025 * len(draws))], draws[int(0.975 * len(draws)) - 1]
         out[metric] = {
             "without_mean": _mean([float(r["without"][metric]) for r in rows]),
             "with_mean": _mean([float(r["with"][metric]) for r in rows]),
-            "reduction": point,
-            "reduction_ci95": [low, high],
+            "reduction": _reduction(rows, metric),
+            "reduction_ci95": _ci(by_patient, strata, metric, rng, resamples),
+            "reduction_ci95_pooled": _ci(by_patient, [patients], metric, rng, resamples),
         }
     # like for like: the sessions whose two arms reached the same items (in the others the
     # unadapted arm ended early, after too many failed components, so it is shorter)
     same = [r for r in rows if r["same_items_reached"]]
     same_by_patient = {p: [r for r in same if r["patient"] == p] for p in patients}
-    draws = sorted(
-        _reduction([r for p in rng.choices(patients, k=len(patients)) for r in same_by_patient[p]],
-                   "duration_s")
-        for _ in range(resamples)
-    )  # fmt: skip
     out["duration_same_items"] = {
         "sessions": len(same),
         "reduction": _reduction(same, "duration_s"),
-        "reduction_ci95": [draws[int(0.025 * len(draws))], draws[int(0.975 * len(draws)) - 1]],
+        "reduction_ci95": _ci(same_by_patient, strata, "duration_s", rng, resamples),
     }
     # the same, per trait: where adaptation saves time, and where completing more items costs it
     out["duration_by_trait"] = {}
     for trait in sorted({str(r["trait"]) for r in rows}):
         group = sorted({str(r["patient"]) for r in rows if r["trait"] == trait})
-        draws = sorted(
-            _reduction([r for p in rng.choices(group, k=len(group)) for r in by_patient[p]],
-                       "duration_s")
-            for _ in range(resamples)
-        )  # fmt: skip
         chosen = [r for r in rows if r["trait"] == trait]
         out["duration_by_trait"][trait] = {
             "without_mean": _mean([float(r["without"]["duration_s"]) for r in chosen]),
             "with_mean": _mean([float(r["with"]["duration_s"]) for r in chosen]),
             "reduction": _reduction(chosen, "duration_s"),
-            "reduction_ci95": [draws[int(0.025 * len(draws))], draws[int(0.975 * len(draws)) - 1]],
+            "reduction_ci95": _ci(by_patient, [group], "duration_s", rng, resamples),
         }
     out["duration_reduction_ci95"] = out["duration_s"]["reduction_ci95"]
     out["missed_items_reduction_ci95"] = out["missed_items"]["reduction_ci95"]
@@ -240,6 +239,23 @@ def report(
     out["items_reached_differ"] = sum(not r["same_items_reached"] for r in rows)
     out["rows"] = list(rows)
     return out
+
+
+def _ci(
+    by_patient: Mapping[str, Sequence[Mapping[str, Any]]],
+    strata: Sequence[Sequence[str]],
+    metric: str,
+    rng: random.Random,
+    resamples: int,
+) -> list[float]:
+    """The 95 % percentile bootstrap interval of ``metric``'s reduction, resampling patients
+    with replacement within each stratum (one stratum: a plain bootstrap of patients)."""
+    draws = sorted(
+        _reduction([r for group in strata for p in rng.choices(group, k=len(group))
+                    for r in by_patient[p]], metric)
+        for _ in range(resamples)
+    )  # fmt: skip
+    return [draws[int(0.025 * len(draws))], draws[int(0.975 * len(draws)) - 1]]
 
 
 def _mean(values: Sequence[float]) -> float:
