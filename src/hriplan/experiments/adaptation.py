@@ -289,7 +289,14 @@ def write_outputs(result: Mapping[str, Any], json_path: Path, plots: Path | None
     figure, axes = plt.subplots(1, len(metrics), figsize=(14, 3.5), sharey=False)
     for axis, metric in zip(axes, metrics, strict=True):
         values = [100 * result["by_trait"][t][metric] for t in traits]
-        axis.bar(traits, values)
+        errors = None
+        if metric == "duration_s":  # each trait's own 95 % CI
+            cis = [result["duration_by_trait"][t]["reduction_ci95"] for t in traits]
+            errors = [
+                [v - 100 * low for v, (low, _) in zip(values, cis, strict=True)],
+                [100 * high - v for v, (_, high) in zip(values, cis, strict=True)],
+            ]
+        axis.bar(traits, values, yerr=errors, capsize=3)
         axis.axhline(0, color="black", linewidth=0.8)
         low, high = result[metric]["reduction_ci95"]
         axis.set_title(f"{metric}: {100 * result[metric]['reduction']:.0f} % "
