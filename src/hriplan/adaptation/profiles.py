@@ -25,6 +25,10 @@ PROFILE_VERSION = 1
 #: Weak prior of every rate: Beta(1, 3), mean 0.25, worth four listens.
 PRIOR = (1.0, 3.0)
 
+#: The profile channel of listens offered on the tablet first (``channel`` counts a tap after
+#: a question not heard as touch too; this one tells whether offering the tablet works).
+TOUCH_FIRST = "touch_first"
+
 #: Journal answer channels → profile channels (the simulator's default robot listens by voice).
 CHANNEL_OF = {"speech": "voice", "sim": "voice", "voice": "voice", "touch": "touch"}
 
@@ -72,11 +76,13 @@ class Rate:
 
 @dataclass(frozen=True, slots=True)
 class Mean:
-    """A running mean with its standard error (attempts needed, latency in seconds)."""
+    """A running mean with its standard error (attempts needed, latency in seconds), and
+    the largest value seen (``high``: a listen is never made shorter than that)."""
 
     n: int = 0
     total: float = 0.0
     squares: float = 0.0
+    high: float | None = None
 
     @property
     def mean(self) -> float | None:
@@ -91,11 +97,18 @@ class Mean:
         return math.sqrt(var / self.n)
 
     def add(self, value: float) -> Mean:
-        return Mean(self.n + 1, self.total + value, self.squares + value * value)
+        high = value if self.high is None else max(self.high, value)
+        return Mean(self.n + 1, self.total + value, self.squares + value * value, high)
+
+    def merge(self, other: Mean) -> Mean:
+        """The values of both (pooling answer kinds)."""
+        highs = [h for h in (self.high, other.high) if h is not None]
+        return Mean(self.n + other.n, self.total + other.total, self.squares + other.squares,
+                    max(highs) if highs else None)  # fmt: skip
 
     def to_dict(self) -> dict[str, Any]:
         return {"n": self.n, "total": self.total, "squares": self.squares,
-                "mean": self.mean, "stderr": self.stderr}  # fmt: skip
+                "mean": self.mean, "stderr": self.stderr, "max": self.high}  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
@@ -135,6 +148,7 @@ class Listen:
     attempt: int = 1
     latency_s: float | None = None
     walked_away: bool = False
+    offered: str = "voice"  # the channel offered first (touch: the buttons before the question)
 
 
 @dataclass(frozen=True, slots=True)
@@ -170,6 +184,9 @@ class PatientProfile:
             )
             channel = channels.get(listen.channel, Rate())
             channels[listen.channel] = channel.add(listen.answered and listen.plausible)
+            if listen.offered == "touch":  # the tablet first: did it work (not a tap after)?
+                first = channels.get(TOUCH_FIRST, Rate())
+                channels[TOUCH_FIRST] = first.add(listen.answered and listen.plausible)
             walk = walk.add(listen.walked_away)
         return replace(self, sessions=self.sessions + 1, kinds=kinds, components=components,
                        channels=channels, walk_away=walk, overall=overall)  # fmt: skip
@@ -251,7 +268,9 @@ def _rate(data: Mapping[str, Any]) -> Rate:
 
 
 def _mean(data: Mapping[str, Any]) -> Mean:
-    return Mean(int(data["n"]), float(data["total"]), float(data["squares"]))
+    high = data.get("max")  # absent from profiles written before it was kept: unknown
+    return Mean(int(data["n"]), float(data["total"]), float(data["squares"]),
+                None if high is None else float(high))  # fmt: skip
 
 
 def _behaviour(data: Mapping[str, Any]) -> Behaviour:
@@ -277,13 +296,13 @@ def listens_of_journal(
     ``kind_of_act`` maps act (PDDL name) → answer kind (the compiled task's). A listen is an
     ``answer`` record of an act; the channel is the one answered on, else the one the
     act's ``adapt`` behaviour offered first (voice when none); latency is the time from the
-    listen's ``action`` record to its ``percepts`` (wall time: real sessions only, the
-    simulator's virtual time is not in the journal); a ``person_lost`` percept walks away
-    from the act being listened to.
+    listen's ``action`` record to its ``percepts``: wall time (``at``) in a real session, the
+    virtual clock (``robot_at``) in a simulated one, which only trait patients' journals
+    carry; a ``person_lost`` percept walks away from the act being listened to.
     """
     out: list[Listen] = []
     offered: dict[str, str] = {}
-    listen_at: dict[int, tuple[str, float]] = {}  # action index → (act, at)
+    listen_at: dict[int, tuple[str, float | None]] = {}  # action index → (act, at)
     latency: dict[str, float] = {}
     lost: set[str] = set()
     current = ""
@@ -302,14 +321,15 @@ def listens_of_journal(
                         args = dict(command.get("args") or ())
                         offered[current] = "touch" if args.get("channel") == "touch" else "voice"
             if len(parts) >= 3 and parts[0] == "receive-response":
-                listen_at[int(record.get("index", -1))] = (parts[2], float(record.get("at", 0)))
+                listen_at[int(record.get("index", -1))] = (parts[2], _clock(record, virtual))
         elif kind == "percepts":
             items = record.get("items") or ()
             if any(item.get("type") == "person_lost" for item in items) and current:
                 lost.add(current)
             entry = listen_at.pop(int(record.get("action_index", -2)), None)
-            if entry is not None and not virtual:
-                latency[entry[0]] = max(0.0, float(record.get("at", 0)) - entry[1])
+            at = _clock(record, virtual)
+            if entry is not None and entry[1] is not None and at is not None:
+                latency[entry[0]] = max(0.0, at - entry[1])
         elif kind == "answer":
             act = str(record.get("act", ""))
             if act not in kind_of_act:
@@ -327,10 +347,17 @@ def listens_of_journal(
                     attempt=int(record.get("attempt") or 1),
                     latency_s=latency.pop(act, None),
                     walked_away=act in lost,
+                    offered=offered.get(act, "voice"),
                 )
             )
             lost.discard(act)
     return out
+
+
+def _clock(record: Mapping[str, Any], virtual: bool) -> float | None:
+    """When ``record`` happened on the session's clock (none: that clock is not there)."""
+    value = record.get("robot_at" if virtual else "at")
+    return float(value) if isinstance(value, int | float) else None
 
 
 def kinds_of(compiled: Any) -> dict[str, str]:

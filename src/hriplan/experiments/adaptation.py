@@ -36,6 +36,11 @@ TRAITS: Mapping[str, PatientTraits] = {
     "consistent": PatientTraits(),
 }
 
+#: What is compared between the two arms. A clinician call is the robot's end-of-session
+#: "please review" (``CallSupervisor``), which the general domain makes whenever a component
+#: was skipped; ``ended_early`` counts sessions the robot gave up on (too many failed ones).
+METRICS = ("duration_s", "missed_items", "repetitions", "clinician_calls", "ended_early")
+
 TODAY = dt.date(2026, 6, 1)
 NOW = dt.time(10, 0)
 
@@ -48,6 +53,7 @@ class SessionFigures:
     missed_items: int
     repetitions: int
     clinician_calls: int
+    ended_early: int  # 1: too many failed components, the robot gave up (and called)
     score: Any
     items: tuple[str, ...]  # acts in the order first said
     wording: tuple[tuple[str, int, str], ...]  # (act, repetition, text) said
@@ -55,7 +61,7 @@ class SessionFigures:
     def to_dict(self) -> dict[str, Any]:
         return {"duration_s": round(self.duration_s, 2), "missed_items": self.missed_items,
                 "repetitions": self.repetitions, "clinician_calls": self.clinician_calls,
-                "score": self.score}  # fmt: skip
+                "ended_early": self.ended_early, "score": self.score}  # fmt: skip
 
 
 def figures(
@@ -71,10 +77,12 @@ def figures(
     usable = {a.act for a in outcome.answers if a.value is not None and a.plausible}
     items: list[str] = []
     wording: set[tuple[str, int, str]] = set()
-    repetitions = calls = 0
+    repetitions = calls = ended_early = 0
     for record in records:
         if record.get("type") != "action":
             continue
+        if str(record.get("step", "")).startswith("(raise-max-component-failed-event"):
+            ended_early = 1
         for command in record.get("commands") or ():
             kind = command.get("type")
             if kind == "call_supervisor":
@@ -94,6 +102,7 @@ def figures(
         missed_items=len(required - usable),
         repetitions=repetitions,
         clinician_calls=calls,
+        ended_early=ended_early,
         score={"total": total, "summary": summary},
         items=tuple(items),
         wording=tuple(sorted(wording)),
@@ -156,48 +165,69 @@ def run_adaptation(
 def report(
     rows: Sequence[Mapping[str, Any]], *, task: str, seed: int, resamples: int
 ) -> dict[str, Any]:
-    """Reductions with bootstrap CIs (resampling patients) and the admissibility checks."""
+    """Reductions with bootstrap CIs and the admissibility checks.
+
+    The population is stratified by design (the same number of patients per trait), so the
+    CIs resample patients within each trait (a stratified bootstrap: every resample is a
+    population of the same make-up, and only the patients drawn vary);
+    ``reduction_ci95_pooled`` resamples patients regardless of trait (a resample may hold
+    twice the slow responders, whose adapted sessions are longer), for comparison."""
     patients = sorted({str(r["patient"]) for r in rows})
     by_patient = {p: [r for r in rows if r["patient"] == p] for p in patients}
+    strata = [
+        sorted({str(r["patient"]) for r in rows if r["trait"] == trait})
+        for trait in sorted({str(r["trait"]) for r in rows})
+    ]
     rng = random.Random(seed)
-    out: dict[str, Any] = {"task": task, "patients": len(patients), "sessions": len(rows)}
-    for metric in ("duration_s", "missed_items", "repetitions", "clinician_calls"):
-        point = _reduction(rows, metric)
-        draws = []
-        for _ in range(resamples):
-            sample = [r for p in rng.choices(patients, k=len(patients)) for r in by_patient[p]]
-            draws.append(_reduction(sample, metric))
-        draws.sort()
-        low, high = draws[int(0.025 * len(draws))], draws[int(0.975 * len(draws)) - 1]
+    out: dict[str, Any] = {
+        "task": task,
+        "patients": len(patients),
+        "sessions": len(rows),
+        "ci_method": "bootstrap of patients within traits (stratified)",
+    }
+    for metric in METRICS:
         out[metric] = {
             "without_mean": _mean([float(r["without"][metric]) for r in rows]),
             "with_mean": _mean([float(r["with"][metric]) for r in rows]),
-            "reduction": point,
-            "reduction_ci95": [low, high],
+            "reduction": _reduction(rows, metric),
+            "reduction_ci95": _ci(by_patient, strata, metric, rng, resamples),
+            "reduction_ci95_pooled": _ci(by_patient, [patients], metric, rng, resamples),
         }
     # like for like: the sessions whose two arms reached the same items (in the others the
     # unadapted arm ended early, after too many failed components, so it is shorter)
     same = [r for r in rows if r["same_items_reached"]]
     same_by_patient = {p: [r for r in same if r["patient"] == p] for p in patients}
-    draws = sorted(
-        _reduction([r for p in rng.choices(patients, k=len(patients)) for r in same_by_patient[p]],
-                   "duration_s")
-        for _ in range(resamples)
-    )  # fmt: skip
     out["duration_same_items"] = {
         "sessions": len(same),
         "reduction": _reduction(same, "duration_s"),
-        "reduction_ci95": [draws[int(0.025 * len(draws))], draws[int(0.975 * len(draws)) - 1]],
+        "reduction_ci95": _ci(same_by_patient, strata, "duration_s", rng, resamples),
     }
+    # the same, per trait: where adaptation saves time, and where completing more items costs it
+    out["duration_by_trait"] = {}
+    for trait in sorted({str(r["trait"]) for r in rows}):
+        group = sorted({str(r["patient"]) for r in rows if r["trait"] == trait})
+        chosen = [r for r in rows if r["trait"] == trait]
+        out["duration_by_trait"][trait] = {
+            "without_mean": _mean([float(r["without"]["duration_s"]) for r in chosen]),
+            "with_mean": _mean([float(r["with"]["duration_s"]) for r in chosen]),
+            "reduction": _reduction(chosen, "duration_s"),
+            "reduction_ci95": _ci(by_patient, [group], "duration_s", rng, resamples),
+        }
     out["duration_reduction_ci95"] = out["duration_s"]["reduction_ci95"]
     out["missed_items_reduction_ci95"] = out["missed_items"]["reduction_ci95"]
     out["by_trait"] = {
         trait: {
             metric: _reduction([r for r in rows if r["trait"] == trait], metric)
-            for metric in ("duration_s", "missed_items", "repetitions", "clinician_calls")
+            for metric in METRICS
         }
         for trait in sorted({str(r["trait"]) for r in rows})
     }
+    # sessions run with some adaptation, per trait (the first of each patient cannot be)
+    out["adapted_sessions_by_trait"] = {
+        trait: sum(bool(r["adapted_acts"] or r["call_back_soon"]) for r in rows
+                   if r["trait"] == trait)
+        for trait in sorted({str(r["trait"]) for r in rows})
+    }  # fmt: skip
     consistent = [r for r in rows if r["trait"] == "consistent"]
     out["consistent_sessions"] = len(consistent)
     out["consistent_score_changes"] = sum(not r["same_score"] for r in consistent)
@@ -209,6 +239,23 @@ def report(
     out["items_reached_differ"] = sum(not r["same_items_reached"] for r in rows)
     out["rows"] = list(rows)
     return out
+
+
+def _ci(
+    by_patient: Mapping[str, Sequence[Mapping[str, Any]]],
+    strata: Sequence[Sequence[str]],
+    metric: str,
+    rng: random.Random,
+    resamples: int,
+) -> list[float]:
+    """The 95 % percentile bootstrap interval of ``metric``'s reduction, resampling patients
+    with replacement within each stratum (one stratum: a plain bootstrap of patients)."""
+    draws = sorted(
+        _reduction([r for group in strata for p in rng.choices(group, k=len(group))
+                    for r in by_patient[p]], metric)
+        for _ in range(resamples)
+    )  # fmt: skip
+    return [draws[int(0.025 * len(draws))], draws[int(0.975 * len(draws)) - 1]]
 
 
 def _mean(values: Sequence[float]) -> float:
@@ -238,11 +285,18 @@ def write_outputs(result: Mapping[str, Any], json_path: Path, plots: Path | None
         return written
     plots.mkdir(parents=True, exist_ok=True)
     traits = list(result["by_trait"])
-    metrics = ("duration_s", "missed_items", "repetitions", "clinician_calls")
+    metrics = METRICS
     figure, axes = plt.subplots(1, len(metrics), figsize=(14, 3.5), sharey=False)
     for axis, metric in zip(axes, metrics, strict=True):
         values = [100 * result["by_trait"][t][metric] for t in traits]
-        axis.bar(traits, values)
+        errors = None
+        if metric == "duration_s":  # each trait's own 95 % CI
+            cis = [result["duration_by_trait"][t]["reduction_ci95"] for t in traits]
+            errors = [
+                [v - 100 * low for v, (low, _) in zip(values, cis, strict=True)],
+                [100 * high - v for v, (_, high) in zip(values, cis, strict=True)],
+            ]
+        axis.bar(traits, values, yerr=errors, capsize=3)
         axis.axhline(0, color="black", linewidth=0.8)
         low, high = result[metric]["reduction_ci95"]
         axis.set_title(f"{metric}: {100 * result[metric]['reduction']:.0f} % "

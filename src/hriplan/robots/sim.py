@@ -172,7 +172,8 @@ class PatientTraits:
     time for a louder or slower voice; a patient offered the tablet first reads and taps
     instead; one who did not understand taps a shown button 40 % of the time, says "pardon?"
     30 %, and stays silent until the listen ends 30 %); ``slow`` makes
-    answers take 6-24 s (a short listen times out); ``tablet_averse`` the chance a patient
+    answers take 6-24 s, their whole response time (a shorter listen times out, and no
+    listen outlasts its timeout); ``tablet_averse`` the chance a patient
     offered the tablet first does not use it; ``wander`` a per-command chance of walking
     away (called back sooner, the patient comes back quicker). Only a robot with traits
     reports answer channels (``speech`` / ``touch``), as a real tablet and microphone do."""
@@ -283,9 +284,18 @@ class SimulatedRobot:
 
         An event happens at an instant inside the command (drawn uniformly over its
         duration): ``cancel`` right after rewinds the clock to it."""
-        self._commands += 1
+        # the robot setting its voice and listen for an adapted act is no moment of the
+        # interaction: the patient neither leaves during it nor counts it (so the patient of
+        # an adapted session leaves at the same question as the same one without adaptation)
+        configuring = isinstance(command, RunBehavior) and command.name == ADAPT_BEHAVIOR
+        self._commands += 0 if configuring else 1
         events: list[Percept] = []
-        if self._lose_at is not None and self._commands >= self._lose_at and self._present:
+        if (
+            not configuring
+            and self._lose_at is not None
+            and self._commands >= self._lose_at
+            and self._present
+        ):
             self._lose_at = None
             self._present = False
             events.append(PersonLost())
@@ -294,7 +304,12 @@ class SimulatedRobot:
         terminal: Percept | None = None
         if self.traits is not None:
             traits = self.traits
-            if traits.wander and self._present and self._trait_rng.random() < traits.wander:
+            if (
+                traits.wander
+                and not configuring
+                and self._present
+                and self._trait_rng.random() < traits.wander
+            ):
                 self._present = False
                 events.append(PersonLost())
             if isinstance(command, ShowOptions):
@@ -486,8 +501,14 @@ class SimulatedRobot:
                 if latency > command.timeout_s:
                     self._advance(command.timeout_s)
                     return NoAnswer(command_id=command.id, reason="timeout")
-                self._advance(latency)
-            terminal = self._listen(command)
+                # the latency is the whole response time, and a listen never outlasts its
+                # timeout: the patient's draws are those of ``_listen``, its clock is not
+                started = self._clock
+                terminal = self._listen(command)
+                spent = latency if isinstance(terminal, AnswerGiven) else command.timeout_s
+                self._clock = started + spent
+            else:
+                terminal = self._listen(command)
         finally:
             self._rng = stream
         if isinstance(terminal, AnswerGiven):
