@@ -344,26 +344,34 @@ def test_out_of_grammar_table_over_four_voices(
 
 
 class _SlowAudio:
-    """Audio I/O whose playback and recording last until ``stop`` (a cancel)."""
+    """Audio I/O whose playback and recording last until ``stop`` (a cancel).
+
+    Like a real device's stop, ``stop`` ends only what is in progress when it is called:
+    each playback or recording waits for a stop *after* its own start (a stop that came
+    before it, woken late on a loaded machine, must not end the next recording)."""
 
     def __init__(self) -> None:
         import threading
 
-        self.stopped = threading.Event()
+        self.changed = threading.Condition()
         self.stops = 0
 
+    def _until_stopped(self) -> None:
+        with self.changed:
+            started = self.stops
+            self.changed.wait_for(lambda: self.stops > started, timeout=30)
+
     def play(self, wav: bytes, text: str) -> None:
-        self.stopped.wait(30)
-        self.stopped.clear()
+        self._until_stopped()
 
     def capture(self, listen: Listen) -> bytes | None:
-        self.stopped.wait(30)
-        self.stopped.clear()
+        self._until_stopped()
         return None
 
     def stop(self) -> None:
-        self.stops += 1
-        self.stopped.set()
+        with self.changed:
+            self.stops += 1
+            self.changed.notify_all()
 
 
 def test_cancel_stops_playback_and_recognition(recognizer: Recognizer) -> None:
