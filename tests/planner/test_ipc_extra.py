@@ -31,13 +31,9 @@ _SLOW = {
     "depots/pfile20",
     "driverlog/instance-14",
     "mprime/pfile10",
-    "sugar/pfile01",
 }
 # not solved within the timeout yet; a known gap, not a skip
-_OPEN = {
-    "sugar/pfile01": "search times out (Metric-FF's hill climbing solves it: 53649 evaluations; "
-    "Kairos's LAMA: 5644)",
-}
+_OPEN: dict[str, str] = {}
 
 
 def _instances() -> list[tuple[str, Path, Path]]:

@@ -58,6 +58,9 @@ _BYTE_BITS: tuple[tuple[int, ...], ...] = tuple(
 )
 """The level of a proposition or relaxed action not reached (levels are whole numbers)."""
 _EPSILON = 1e-9
+REPAIR_ROUNDS = 4
+"""Rounds of :meth:`RelaxedPlanHeuristic._shortfall` repeating the relaxed plan's own
+actions to pay for what it consumes (a chain load-produce-harvest is three deep)."""
 
 
 @dataclass(slots=True)
@@ -165,6 +168,13 @@ class RelaxedPlanHeuristic:
         it on when some consumed quantity is never replenished (:attr:`unreplenished`)."""
         self._deltas: dict[int, tuple[tuple[int, float], ...]] = {}
         self.actions = actions
+        increasers: list[list[tuple[int, float]]] = [[] for _ in self.families]
+        for ra_index, ra in enumerate(actions):
+            if ra.parent >= 0:
+                for index, delta in ra.increments:
+                    increasers[index].append((ra_index, delta))
+        self.increasers = [tuple(x) for x in increasers]
+        """Per family, the relaxed actions raising it by a constant, and by how much."""
         self.n_props = self._next_prop
         pre_of: list[list[int]] = [[] for _ in range(self.n_props)]
         for ra_index, ra in enumerate(actions):
@@ -357,47 +367,150 @@ class RelaxedPlanHeuristic:
         return penalty
 
     def _shortfall(
-        self, counts: dict[int, int], values: Sequence[float], subgoals: set[int]
+        self,
+        exploration: _Exploration,
+        counts: dict[int, int],
+        order: dict[int, int],
+        queued: set[int],
+        subgoals: set[int],
+        relied: set[int],
     ) -> float:
         """Repetitions still missing once the relaxed plan's constant increments and
         decrements are all applied, for its numeric goals (as :meth:`_goal_interference`)
         and for the numeric preconditions it relies on, which must still hold before their
         last consumer: the relaxation ignores decreases, so a plan that unloads three units
-        from a truck it loaded once, or flies further than its fuel, looked one step away."""
-        deltas = self._summed_deltas(counts)
-        if not deltas:
-            return 0.0
-        changed = list(values)
-        for var, delta in deltas.items():
-            changed[var] += delta
-        checks: dict[tuple[int, bool], int] = {}  # (family, precondition?) -> hardest member
-        for index, position in self.goal_members:
-            if checks.get((index, False), -1) < position:
-                checks[index, False] = position
+        from a truck it loaded once, or flies further than its fuel, looked one step away.
+
+        A shortfall is paid by repeating the plan's own action that raises the quantity
+        most (the truck's load) or else the relaxation's cheapest increase, whose
+        preconditions are then supported as subgoals (drive to the mill); what those
+        consume is checked in the next round (loading empties the mill's storage: produce
+        more), for up to :data:`REPAIR_ROUNDS` rounds. With nothing to replenish it, the
+        consumers the plan cannot pay for count instead. ``counts`` gets the repairs."""
+        values = exploration.values
+        level = exploration.level
         prop_family = self.prop_family
-        for p in subgoals:
-            found = prop_family.get(p)
-            if found is not None and checks.get((found[0], True), -1) < found[1]:
-                checks[found[0], True] = found[1]
+        before = sum(counts.values())
         penalty = 0.0
-        for (index, precondition), position in checks.items():
-            family = self.families[index]
-            if not family.linear or family.variables.isdisjoint(deltas):
+        repaired: set[int] = set()  # variables found short: what refills them must not
+        # take from another one (unloading at the mill to refill the mill's storage)
+        for _ in range(REPAIR_ROUNDS):
+            deltas = self._summed_deltas(counts)
+            if not deltas:
+                break
+            changed = list(values)
+            for var, delta in deltas.items():
+                changed[var] += delta
+            # (family, precondition?) -> hardest member
+            checks: dict[tuple[int, bool], int] = {}
+            for index, position in self.goal_members:
+                if checks.get((index, False), -1) < position:
+                    checks[index, False] = position
+            for p in subgoals | relied:
+                found = prop_family.get(p)
+                if found is not None and checks.get((found[0], True), -1) < found[1]:
+                    checks[found[0], True] = found[1]
+            penalty = 0.0
+            more: dict[int, tuple[int, int]] = {}  # action -> (repetitions, relaxed action)
+            for (index, precondition), position in checks.items():
+                family = self.families[index]
+                if not family.linear or family.variables.isdisjoint(deltas):
+                    continue
+                total = family.expr.evaluate(changed) + family.constants[position]
+                largest = self._largest_decrease(family, counts) if precondition else 0.0
+                total += largest
+                strict = family.stricts[position]
+                if total > 0 or (total == 0 and not strict):
+                    continue
+                repaired.update(family.variables)
+                maker, delta = self._largest_increase(family, counts, repaired)
+                ra_index = -1
+                if maker < 0:
+                    ra_index, delta = self._cheapest_increase(
+                        exploration, index, -total, strict, repaired
+                    )
+                    if ra_index >= 0:
+                        maker = self.actions[ra_index].parent
+                if maker >= 0:
+                    reps = _repetitions(-total, delta, strict)
+                    if more.get(maker, (0, -1))[0] < reps:
+                        more[maker] = (reps, ra_index)
+                    continue
+                best = self.best_delta[index]
+                if best > 0:
+                    penalty += _repetitions(-total, best, strict)
+                elif largest > 0:
+                    # nothing replenishes it (a satellite's fuel): the consumers this plan
+                    # cannot pay for, each to be replaced by a cheaper way
+                    penalty += _repetitions(-total, largest, strict)
+            if not more:
+                break
+            layers: dict[int, list[int]] = {}
+            for maker, (reps, ra_index) in more.items():
+                counts[maker] = counts.get(maker, 0) + reps
+                if ra_index < 0:
+                    continue
+                at = exploration.ra_level[ra_index]
+                if order.get(maker, _UNREACHED) > at:
+                    order[maker] = at
+                for q in self.actions[ra_index].pre:
+                    if level[q] > 0 and q not in queued:
+                        queued.add(q)
+                        layers.setdefault(level[q], []).append(q)
+                    elif q in prop_family:
+                        relied.add(q)
+            if layers:
+                self._support(exploration, layers, queued, subgoals, relied, counts, order)
+        return sum(counts.values()) - before + penalty
+
+    def _takes_from(self, parent: int, variables: set[int]) -> bool:
+        """Whether ground action ``parent`` decreases one of ``variables`` by a constant."""
+        return any(delta < 0 and var in variables for var, delta in self._constant_deltas(parent))
+
+    def _largest_increase(
+        self, family: _Family, counts: dict[int, int], repaired: set[int]
+    ) -> tuple[int, float]:
+        """The relaxed plan's action raising ``family`` most by one application (and by
+        how much) without taking from a ``repaired`` variable; -1 when there is none."""
+        expr = family.expr
+        assert isinstance(expr, Linear)
+        weights = dict(expr.terms)
+        found = -1
+        largest = 0.0
+        for parent in sorted(counts):
+            change = 0.0
+            for var, delta in self._constant_deltas(parent):
+                weight = weights.get(var)
+                if weight is not None:
+                    change += weight * delta
+            if change > largest + _EPSILON and not self._takes_from(parent, repaired):
+                largest = change
+                found = parent
+        return found, largest
+
+    def _cheapest_increase(
+        self,
+        exploration: _Exploration,
+        index: int,
+        gap: float,
+        strict: bool,
+        repaired: set[int],
+    ) -> tuple[int, float]:
+        """The relaxed action reached in ``exploration`` that closes ``gap`` of family
+        ``index`` soonest (its level plus repetitions) without taking from a ``repaired``
+        variable, and its increase; (-1, 0) if there is none."""
+        ra_level = exploration.ra_level
+        best_at = _UNREACHED
+        found = (-1, 0.0)
+        for ra_index, delta in self.increasers[index]:
+            at = ra_level[ra_index]
+            if at >= best_at:
                 continue
-            total = family.expr.evaluate(changed) + family.constants[position]
-            largest = self._largest_decrease(family, counts) if precondition else 0.0
-            total += largest
-            strict = family.stricts[position]
-            if total > 0 or (total == 0 and not strict):
-                continue
-            best = self.best_delta[index]
-            if best > 0:
-                penalty += _repetitions(-total, best, strict)
-            elif largest > 0:
-                # nothing replenishes it (a satellite's fuel): the consumers this plan
-                # cannot pay for, each to be replaced by a cheaper way
-                penalty += _repetitions(-total, largest, strict)
-        return penalty
+            finish = at + _repetitions(gap, delta, strict)
+            if finish < best_at and not self._takes_from(self.actions[ra_index].parent, repaired):
+                best_at = finish
+                found = (ra_index, delta)
+        return found
 
     def _largest_decrease(self, family: _Family, counts: dict[int, int]) -> float:
         """The largest decrease of ``family`` by one application of a relaxed plan action."""
@@ -482,25 +595,28 @@ class RelaxedPlanHeuristic:
             return _DEAD_END
         return self._extract(exploration)
 
-    def _extract(self, exploration: _Exploration) -> Evaluation:
+    def _support(
+        self,
+        exploration: _Exploration,
+        layers: dict[int, list[int]],
+        queued: set[int],
+        subgoals: set[int],
+        relied: set[int],
+        counts: dict[int, int],
+        order: dict[int, int],
+    ) -> None:
+        """FF's extraction of the subgoals in ``layers``, from the top layer down: each
+        subgoal is achieved by its easiest achiever one layer below (the smallest sum of
+        precondition levels; the lowest index on ties), whose preconditions become
+        subgoals; ``counts`` gets each action's repetitions."""
         level = exploration.level
         supporter = exploration.supporter
         repetitions = exploration.repetitions
         ra_level = exploration.ra_level
-        values = exploration.values
         actions = self.actions
         achievers = self.achievers
         prop_family = self.prop_family
-        counts: dict[int, int] = {}
-        order: dict[int, int] = {}
         goal_prop = self.goal_prop
-        # FF's extraction, from the top layer down: each subgoal is achieved by its
-        # easiest achiever one layer below (the smallest sum of precondition levels;
-        # the lowest index on ties), whose preconditions become subgoals
-        layers: dict[int, list[int]] = {level[goal_prop]: [goal_prop]}
-        queued = {goal_prop}
-        subgoals: set[int] = set()
-        relied: set[int] = set()
         resources = self.resources
         while layers:
             layer = max(layers)
@@ -535,9 +651,22 @@ class RelaxedPlanHeuristic:
                         layers.setdefault(level[q], []).append(q)
                     elif resources and q in prop_family:
                         relied.add(q)  # a numeric precondition that holds: consumed?
+
+    def _extract(self, exploration: _Exploration) -> Evaluation:
+        level = exploration.level
+        values = exploration.values
+        actions = self.actions
+        counts: dict[int, int] = {}
+        order: dict[int, int] = {}
+        goal_prop = self.goal_prop
+        layers: dict[int, list[int]] = {level[goal_prop]: [goal_prop]}
+        queued = {goal_prop}
+        subgoals: set[int] = set()
+        relied: set[int] = set()
+        self._support(exploration, layers, queued, subgoals, relied, counts, order)
         value = float(sum(counts.values()))
         if self.resources:
-            value += self._shortfall(counts, values, subgoals | relied)
+            value += self._shortfall(exploration, counts, order, queued, subgoals, relied)
         elif self.goal_members:
             value += self._goal_interference(counts, values)
         subgoal_positions: dict[int, int] = {}  # family -> easiest subgoal position
