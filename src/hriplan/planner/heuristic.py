@@ -423,14 +423,10 @@ class RelaxedPlanHeuristic:
                 if total > 0 or (total == 0 and not strict):
                     continue
                 repaired.update(family.variables)
-                maker, delta = self._largest_increase(family, counts, repaired)
-                ra_index = -1
-                if maker < 0:
-                    ra_index, delta = self._cheapest_increase(
-                        exploration, index, -total, strict, repaired
-                    )
-                    if ra_index >= 0:
-                        maker = self.actions[ra_index].parent
+                ra_index, delta = self._cheapest_increase(
+                    exploration, index, -total, strict, repaired
+                )
+                maker = self.actions[ra_index].parent if ra_index >= 0 else -1
                 if maker >= 0:
                     reps = _repetitions(-total, delta, strict)
                     if more.get(maker, (0, -1))[0] < reps:
