@@ -102,3 +102,43 @@ def test_sugar_is_solved_by_best_first_search_with_the_check() -> None:
     assert result.status is PlanStatus.SOLVED and result.plan is not None
     assert validate_plan(domain, problem, result.plan).valid
     assert result.stats.counts["evaluated"] <= 5000
+
+
+SWITCHING = """
+(define (domain switching)
+  (:requirements :typing :numeric-fluents)
+  (:types mill brand)
+  (:predicates (making ?m - mill ?b - brand))
+  (:functions (changes ?m - mill) (stock ?b - brand))
+  (:action switch :parameters (?m - mill ?from ?to - brand)
+    :precondition (making ?m ?from)
+    :effect (and (not (making ?m ?from)) (making ?m ?to) (decrease (changes ?m) 1)))
+  (:action produce :parameters (?m - mill ?b - brand)
+    :precondition (and (making ?m ?b) (> (changes ?m) 0))
+    :effect (increase (stock ?b) 1)))
+"""
+
+
+def _switching(changes: int) -> GroundTask:
+    domain = parse_domain(SWITCHING)
+    problem = parse_problem(
+        f"""
+(define (problem one) (:domain switching)
+  (:objects mill - mill white brown - brand)
+  (:init (making mill white) (= (changes mill) {changes}) (= (stock white) 0)
+    (= (stock brown) 0))
+  (:goal (>= (stock brown) 1)))
+""",
+        domain,
+    )
+    return ground(domain, problem)
+
+
+def test_spending_what_another_action_needs_costs_a_detour() -> None:
+    # switching the mill spends its last change, which producing needs afterwards (IPC-2023
+    # sugar: max-changing); the switch does not need it itself, so the check does not
+    # grant the switch its own consumption
+    for changes, extra in ((2, 0), (1, 1)):
+        task = _switching(changes)
+        value = RelaxedPlanHeuristic(task, resources=True).evaluate(task.init).value
+        assert value == 2 + extra, changes

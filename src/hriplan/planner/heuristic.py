@@ -196,6 +196,15 @@ class RelaxedPlanHeuristic:
         for prop, (family_index, _) in self.prop_family.items():
             family_of_prop[prop] = family_index
         self.family_of_prop = family_of_prop
+        pre_families: list[set[int]] = [set() for _ in task.actions]
+        for ra in actions:
+            if ra.parent >= 0:
+                for p in ra.pre:
+                    if family_of_prop[p] >= 0:
+                        pre_families[ra.parent].add(family_of_prop[p])
+        self.pre_families = [frozenset(x) for x in pre_families]
+        """Per ground action, the families its precondition (or a conditional effect's
+        condition) tests."""
         self.negative_list = tuple(self.negative_props.items())
         self.evaluations = 0
 
@@ -417,7 +426,7 @@ class RelaxedPlanHeuristic:
                 if not family.linear or family.variables.isdisjoint(deltas):
                     continue
                 total = family.expr.evaluate(changed) + family.constants[position]
-                largest = self._largest_decrease(family, counts) if precondition else 0.0
+                largest = self._largest_decrease(family, counts, index) if precondition else 0.0
                 total += largest
                 strict = family.stricts[position]
                 if total > 0 or (total == 0 and not strict):
@@ -439,6 +448,8 @@ class RelaxedPlanHeuristic:
                     # nothing replenishes it (a satellite's fuel): the consumers this plan
                     # cannot pay for, each to be replaced by a cheaper way
                     penalty += _repetitions(-total, largest, strict)
+                elif precondition:
+                    penalty += 1  # another action spends what this one needs: one detour
             if not more:
                 break
             layers: dict[int, list[int]] = {}
@@ -508,13 +519,20 @@ class RelaxedPlanHeuristic:
                 found = (ra_index, delta)
         return found
 
-    def _largest_decrease(self, family: _Family, counts: dict[int, int]) -> float:
-        """The largest decrease of ``family`` by one application of a relaxed plan action."""
+    def _largest_decrease(self, family: _Family, counts: dict[int, int], index: int) -> float:
+        """The largest decrease of ``family`` (number ``index``) by one application of a
+        relaxed plan action that needs it in its precondition: that action's own
+        consumption may come after the check (an unload needs cargo and takes it), another
+        action's may not (changing a mill's product takes the changes its production
+        needs left)."""
         expr = family.expr
         assert isinstance(expr, Linear)
         weights = dict(expr.terms)
+        pre_families = self.pre_families
         largest = 0.0
         for parent in counts:
+            if index not in pre_families[parent]:
+                continue
             change = 0.0
             for var, delta in self._constant_deltas(parent):
                 weight = weights.get(var)
