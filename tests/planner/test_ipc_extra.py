@@ -31,6 +31,9 @@ _SLOW = {
     "depots/pfile20",
     "driverlog/instance-14",
     "mprime/pfile10",
+    "sugar/pfile02",
+    "sugar/pfile05",
+    "sugar/pfile20",
 }
 # not solved within the timeout yet; a known gap, not a skip
 _OPEN: dict[str, str] = {}
