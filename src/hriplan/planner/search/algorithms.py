@@ -15,6 +15,7 @@ from hriplan.planner.search.common import (
     SearchContext,
     SearchOutcome,
     SearchResult,
+    SearchStalled,
     SearchTimeout,
 )
 from hriplan.planner.search.elimination import eliminate_actions
@@ -27,6 +28,14 @@ from hriplan.planner.task import GroundTask
 RETRY_BUDGET = CLIMB_BUDGET // 5
 """Of what is left of hill climbing's budget, what its retry (all actions, no lookahead)
 may use."""
+STALL_EXPANSIONS = 5000
+"""Expansions in a row without a new best value after which the default search's greedy
+best-first phase gives way to weighted A* (:func:`search`). The longest such stretch of a
+greedy search that then solved its task, over the visible and extra sets: 1878 (driverlog
+instance-14)."""
+DEPTH_WEIGHT = 5.0
+"""Weighted A*'s w (f = g + w·h) after a stall: Metric-FF's weight for its best-first
+search."""
 
 
 class SearchAlgorithm(Protocol):
@@ -72,7 +81,12 @@ def search(
         if plan is not None:
             return context.result(SearchOutcome.SOLVED, plan, "ehc")
         context.check_resources()
-        return _best_first(context, None)
+        try:
+            return _best_first(context, None, stall_after=STALL_EXPANSIONS)
+        except SearchStalled:
+            # a plateau greedy search cannot leave: the same lists ordered by
+            # f = g + w·h (the evaluations made so far are cached in the context)
+            return _best_first(context, None, depth_weight=DEPTH_WEIGHT, phase="wastar")
     except SearchTimeout:
         return context.result(SearchOutcome.TIMEOUT, None, "")
 
@@ -121,14 +135,19 @@ def _best_first_search(
 
 
 def _best_first(
-    context: SearchContext, configuration: tuple[list[Evaluator], list[OpenList]] | None
+    context: SearchContext,
+    configuration: tuple[list[Evaluator], list[OpenList]] | None,
+    *,
+    stall_after: int = 0,
+    depth_weight: float = 0.0,
+    phase: str = "gbfs",
 ) -> SearchResult:
-    plan = lazy_gbfs(context, configuration)
+    plan = lazy_gbfs(context, configuration, stall_after=stall_after, depth_weight=depth_weight)
     if plan is None:
-        return context.result(SearchOutcome.UNSOLVABLE, None, "gbfs")
+        return context.result(SearchOutcome.UNSOLVABLE, None, phase)
     # best-first search on a plateau wanders: drop the detours
     return context.result(
-        SearchOutcome.SOLVED, eliminate_actions(context.task, plan, context.deadline), "gbfs"
+        SearchOutcome.SOLVED, eliminate_actions(context.task, plan, context.deadline), phase
     )
 
 

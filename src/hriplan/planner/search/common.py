@@ -35,6 +35,10 @@ class SearchTimeout(Exception):
     """The deadline passed: raised inside an algorithm, turned into a TIMEOUT result."""
 
 
+class SearchStalled(Exception):
+    """Best-first search went too long without progress: the portfolio switches."""
+
+
 def heuristic_for(task: GroundTask, *, resources: bool = False) -> RelaxedPlanHeuristic:
     """The task's heuristic, built once and kept in ``task.cache`` (replanning reuses it);
     ``resources``: the one that checks the relaxed plan's consumption."""

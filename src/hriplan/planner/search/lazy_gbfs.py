@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 from hriplan.planner.heuristic import INFINITY
 from hriplan.planner.landmarks import landmarks_for
-from hriplan.planner.search.common import SearchContext, path_to
+from hriplan.planner.search.common import SearchContext, SearchStalled, path_to
 from hriplan.planner.search.evaluators import (
     Evaluator,
     LandmarkCountEvaluator,
@@ -57,6 +57,9 @@ def lama_configuration(context: SearchContext) -> tuple[list[Evaluator], list[Op
 def lazy_gbfs(
     context: SearchContext,
     configuration: tuple[Sequence[Evaluator], list[OpenList]] | None = None,
+    *,
+    depth_weight: float = 0.0,
+    stall_after: int = 0,
 ) -> list[int] | None:
     """A plan, or None once every reachable state that is not a dead end was expanded
     (the relaxation never declares a state with a plan a dead end).
@@ -64,6 +67,11 @@ def lazy_gbfs(
     The open lists are popped in turn (:class:`AlternationOpenList`); a new best value of
     any evaluator boosts the preferred ones. Successors preferred by any evaluator are
     queued last, so that among equals they come out first.
+
+    ``depth_weight`` w > 0 orders by value + g / w (weighted A*'s f = g + w·h, with g the
+    depth at which a state was first reached): shorter paths first on a plateau.
+    ``stall_after`` > 0 raises :class:`SearchStalled` after that many expansions in a row
+    without a new best value of any evaluator.
     """
     task = context.task
     init = task.init
@@ -85,6 +93,8 @@ def lazy_gbfs(
             sub.push((0, 0.0, insertions, init, -1))
     generated_before = context.generated
     parents: dict[State, tuple[State | None, int]] = {init: (None, -1)}
+    depth: dict[State, int] = {init: 0}
+    since_best = 0
     closed: set[State] = set()
     actions = task.actions
     while True:
@@ -110,11 +120,19 @@ def lazy_gbfs(
             return path_to(parents, state)
         if not _evaluate(evaluators, state, parent, action_index, values):
             continue
+        since_best += 1
         for position, value in enumerate(values):
             if value < best[position]:
                 best[position] = value
                 open_list.boost_preferred()
+                since_best = 0
+        if stall_after and since_best > stall_after:
+            raise SearchStalled
         context.expanded += 1
+        step = 0.0
+        if depth_weight > 0:
+            g = depth[state] = depth[parent] + 1 if action_index >= 0 else 0
+            step = (g + 1) / depth_weight
         applicable = task.applicable(state)
         for position, evaluator in enumerate(evaluators):
             preferred[position] = evaluator.preferred(applicable)
@@ -129,7 +147,7 @@ def lazy_gbfs(
                 continue
             entries: list[OpenEntry] = []
             for position, evaluator in enumerate(evaluators):
-                value = values[position]
+                value = values[position] + step
                 novel = novelty[position].novel(
                     evaluator.partition(value, successor), successor.facts
                 )
