@@ -10,8 +10,7 @@ from hriplan.pddl.parser import parse_domain, parse_problem
 from hriplan.planner.api import PlanStatus
 from hriplan.planner.builtin import BuiltinPlanner
 from hriplan.planner.grounding import ground
-from hriplan.planner.search import SearchContext, algorithms
-from hriplan.planner.search.common import SearchStalled
+from hriplan.planner.search import SearchContext, SearchStalled, algorithms
 from hriplan.planner.search.lazy_gbfs import lazy_gbfs
 from hriplan.planner.task import GroundTask
 from hriplan.planner.validate import validate_plan

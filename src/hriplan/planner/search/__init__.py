@@ -6,7 +6,8 @@ The parts, as in pyperplan and Fast Downward:
   the default, :func:`search`: EHC (:mod:`~hriplan.planner.search.hill_climbing`, FF and
   Metric-FF's), then, if it gets stuck, a complete lazy GBFS
   (:mod:`~hriplan.planner.search.lazy_gbfs`) whose plan is shortened by action elimination
-  (:mod:`~hriplan.planner.search.elimination`);
+  (:mod:`~hriplan.planner.search.elimination`), and weighted A* over the same lists when
+  that GBFS stalls;
 * :mod:`~hriplan.planner.search.evaluators`: the relaxed-plan heuristic and LAMA's landmark
   count behind one small :class:`Evaluator` protocol;
 * :mod:`~hriplan.planner.search.open_lists`: novelty-first open lists behind an
@@ -34,6 +35,7 @@ from hriplan.planner.search.common import (
     SearchContext,
     SearchOutcome,
     SearchResult,
+    SearchStalled,
     SearchTimeout,
     heuristic_for,
 )
@@ -67,6 +69,7 @@ __all__ = [
     "SearchContext",
     "SearchOutcome",
     "SearchResult",
+    "SearchStalled",
     "SearchTimeout",
     "eliminate_actions",
     "heuristic_for",

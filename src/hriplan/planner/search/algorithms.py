@@ -61,7 +61,9 @@ def search(
     initial state is checked for a relaxed dead end (UNSOLVABLE), hill climbing is retried
     without the lookahead and with all applicable actions when the helpful ones lead
     nowhere, and finally a complete lazy GBFS from the initial state decides; its plan is
-    shortened by action elimination.
+    shortened by action elimination. A GBFS that makes no progress for
+    :data:`STALL_EXPANSIONS` expansions gives way to weighted A* over the same lists
+    (phase ``wastar``), which is complete too.
     """
     context = SearchContext(task, deadline, heuristic)
     try:

@@ -27,7 +27,8 @@ class SearchResult:
     evaluated: int = 0
     generated: int = 0
     phase: str = ""
-    """Which algorithm found the plan (``ehc``, ``gbfs``: the lazy GBFS) or proved it unsolvable."""
+    """Which algorithm found the plan (``ehc``, ``gbfs``: the lazy GBFS, ``wastar``: weighted A*
+    after a stalled GBFS) or proved it unsolvable."""
     counts: dict[str, int] = field(default_factory=dict)
 
 
