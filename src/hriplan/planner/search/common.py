@@ -27,12 +27,17 @@ class SearchResult:
     evaluated: int = 0
     generated: int = 0
     phase: str = ""
-    """Which algorithm found the plan (``ehc``, ``gbfs``: the lazy GBFS) or proved it unsolvable."""
+    """Which algorithm found the plan (``ehc``, ``gbfs``: the lazy GBFS, ``wastar``: weighted A*
+    after a stalled GBFS) or proved it unsolvable."""
     counts: dict[str, int] = field(default_factory=dict)
 
 
 class SearchTimeout(Exception):
     """The deadline passed: raised inside an algorithm, turned into a TIMEOUT result."""
+
+
+class SearchStalled(Exception):
+    """Best-first search went too long without progress: the portfolio switches."""
 
 
 def heuristic_for(task: GroundTask, *, resources: bool = False) -> RelaxedPlanHeuristic:
