@@ -12,6 +12,8 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from hriplan.adaptation.policy import decide
+from hriplan.adaptation.profiles import PatientProfile
 from hriplan.adaptation.settings import Adaptation
 from hriplan.execution.journal import JournalSink
 from hriplan.execution.session import (
@@ -77,3 +79,14 @@ def run_patient(
         header_extra=extra,
         robot_clock=True,
     )
+
+
+def button_acts(prepared: PreparedTask) -> set[str]:
+    """The acts (PDDL names) whose answers the tablet shows as buttons."""
+    return {name for name, act in prepared.script.acts.items() if act.options}
+
+
+def adaptation_for(profile: PatientProfile | None, prepared: PreparedTask) -> Adaptation:
+    """What the next session of ``prepared`` (unadapted) adapts for the patient of
+    ``profile`` (``policy.decide`` with the task's button acts); empty without a profile."""
+    return decide(profile, prepared.compiled, button_acts(prepared))
