@@ -29,18 +29,23 @@ def _schema_differences(engine: Engine) -> list[Any]:
         return list(compare_metadata(MigrationContext.configure(connection), Base.metadata))
 
 
-#: Columns revision 0004 (access and audit) adds to existing tables.
+#: Columns revisions 0004 (access and audit) and 0005 (profiles) add to existing tables.
 REVISION_0004_COLUMNS = {"clinicians": ("active", "team"), "patients": ("clinician_id", "team")}
+REVISION_0005_COLUMNS = {"sessions": ("adaptation_json", "profile_seq")}
+#: Tables revisions 0003, 0004 and 0005 create.
+LATER_TABLES = ("browser_sessions", "session_notes", "audit_log", "patient_profiles")
 
 
 def _pre_migration_schema(engine: Engine) -> MetaData:
     """The tables as ``create_all`` made them before migrations (revision 0001)."""
     old = MetaData()
     for table in Base.metadata.sorted_tables:
-        if table.name in ("browser_sessions", "session_notes", "audit_log"):  # 0003, 0004
+        if table.name in LATER_TABLES:
             continue
         copy = table.to_metadata(old)
-        for column in REVISION_0004_COLUMNS.get(table.name, ()):
+        added = (*REVISION_0004_COLUMNS.get(table.name, ()),
+                 *REVISION_0005_COLUMNS.get(table.name, ()))
+        for column in added:
             copy._columns.remove(copy.c[column])
         for index in list(copy.indexes):
             if index.name == "ux_journal_session_seq":  # added by revision 0002

@@ -19,6 +19,7 @@ marked interrupted) and the shutdown (live sessions end as interrupted).
 
 from __future__ import annotations
 
+import asyncio
 import logging
 from collections.abc import AsyncIterator
 from contextlib import asynccontextmanager
@@ -28,7 +29,7 @@ from fastapi.responses import JSONResponse, RedirectResponse, Response
 from fastapi.staticfiles import StaticFiles
 from fastapi.templating import Jinja2Templates
 
-from hriplan.web import access, auth, exports, metrics, security
+from hriplan.web import access, adapt, auth, exports, metrics, security
 from hriplan.web.config import WebConfig
 from hriplan.web.deps import PACKAGE_DIR, WebState, install_filters, require_clinician
 from hriplan.web.live import SessionManager
@@ -65,6 +66,8 @@ def build_app(config: WebConfig) -> FastAPI:
             log.warning("%d session(s) were interrupted by a server stop", len(interrupted))
             # What the killed server had only queued for the database: from the journals.
             recover_journals(store, config, interrupted)
+            for session_id in interrupted:  # they ended too: into their patients' profiles
+                await asyncio.to_thread(adapt.learn_quietly, state.manager, session_id)
         state.manager.metrics.loop.start()
         yield
         await state.manager.metrics.loop.stop()

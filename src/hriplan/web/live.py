@@ -39,7 +39,8 @@ from hriplan.robots.base import (
     ShowOptions,
     StopPressed,
 )
-from hriplan.web import auth, catalog, protocol, runner
+from hriplan.web import adapt, auth, catalog, protocol, runner
+from hriplan.web.adapt import SessionAdaptation
 from hriplan.web.config import WebConfig
 from hriplan.web.metrics import ServerMetrics
 from hriplan.web.storage import FINAL_STATUSES, LIVE_STATUSES, AnswerView, Store, utcnow
@@ -84,6 +85,7 @@ class LiveSession:
         language: str,
         pairing_code: str,
         resumption: Resumption | None = None,
+        adaptation: SessionAdaptation | None = None,
     ) -> None:
         self.manager = manager
         #: An interrupted session resumed: the executor's state restored from the journal.
@@ -130,6 +132,9 @@ class LiveSession:
         self.control = runner.SessionControl()
         self.core: Any = None  # the executor's SessionCore while the session runs
         self.compiled: Any = None  # the CompiledTask, to tell the plan ahead as dialogue
+        # The patient's adaptation the task is compiled with (None: today's session).
+        self.adaptation = adaptation.adaptation if adaptation is not None else None
+        self.adaptation_header = adaptation.header() if adaptation is not None else {}
         if resumption is not None:
             self._carry_on(resumption)
 
@@ -625,6 +630,8 @@ class LiveSession:
         await self.backend.notify({"type": "ended", "status": status})
         await self.backend.close()
         self.manager.retire(self)
+        # What this session showed about the patient's interaction, into their profile.
+        await asyncio.to_thread(adapt.learn_quietly, self.manager, self.session_id)
         await self._broadcast()
 
 
@@ -651,7 +658,9 @@ class SessionManager:
         task_name: str,
         task_yaml: str,
         language: str,
+        adaptation: SessionAdaptation | None = None,
     ) -> LiveSession:
+        """A new live session; ``adaptation`` (``adapt.for_new_session``) is stored with it."""
         code = self._unused_code()
         session_id = self.store.create_session(
             patient_id=patient_id,
@@ -661,6 +670,7 @@ class SessionManager:
             language=language,
             pairing_code_hash=auth.token_digest(code),
             pairing_expires_at=utcnow() + timedelta(seconds=self.config.pairing_code_ttl_s),
+            adaptation=None if adaptation is None else adaptation.record(),
         )
         live = LiveSession(
             self,
@@ -669,6 +679,7 @@ class SessionManager:
             task_yaml=task_yaml,
             language=language,
             pairing_code=code,
+            adaptation=adaptation,
         )
         self._live[session_id] = live
         return live

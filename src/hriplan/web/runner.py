@@ -369,6 +369,13 @@ async def run_session(live: LiveSession) -> Outcome:
             _prepare_cached, live.manager.prepared_cache, path, live.language
         )
         planner = get_planner("builtin")
+        if live.adaptation is not None:  # the patient's adaptation, expressed in the model
+            from hriplan.adaptation.session import prepare_adapted
+
+            prepared = await asyncio.to_thread(
+                prepare_adapted, prepared, live.adaptation, planner,
+                planner_timeout_s=PLANNER_TIMEOUT_S,
+            )
         limits = default_limits(prepared)
         journal = TeeJournal(journal_path(config, live.session_id), live)
     try:
@@ -387,6 +394,7 @@ async def run_session(live: LiveSession) -> Outcome:
                     limits=limits,
                     planner_timeout_s=PLANNER_TIMEOUT_S,
                 )
+                | live.adaptation_header
             )
             core = new_core(
                 prepared, planner, journal=journal, limits=limits,

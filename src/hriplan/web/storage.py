@@ -30,7 +30,7 @@ import logging
 import re
 import secrets
 import threading
-from collections.abc import Iterator, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from concurrent.futures import Future, InvalidStateError
 from contextlib import contextmanager
 from dataclasses import dataclass
@@ -57,6 +57,7 @@ from sqlalchemy.engine import Engine
 from sqlalchemy.exc import ArgumentError, IntegrityError, SQLAlchemyError
 from sqlalchemy.orm import DeclarativeBase, Mapped, Session, mapped_column, sessionmaker
 
+from hriplan.adaptation.profiles import PatientProfile
 from hriplan.errors import HriplanError
 
 log = logging.getLogger("hriplan.web.storage")
@@ -129,6 +130,21 @@ class SessionRow(Base):
     started_at: Mapped[datetime | None] = mapped_column(default=None)
     ended_at: Mapped[datetime | None] = mapped_column(default=None)
     result_json: Mapped[str | None] = mapped_column(Text, default=None)
+    # Added by migration 0005 (patient profiles): whether and how the session was adapted
+    # to its patient, and the last journal record added to the patient's profile.
+    adaptation_json: Mapped[str | None] = mapped_column(Text, default=None)
+    profile_seq: Mapped[int | None] = mapped_column(Integer, default=None)
+
+
+class ProfileRow(Base):
+    """A patient's interaction profile (migration 0005): ``PatientProfile.to_dict`` as JSON,
+    learned from the patient's web sessions, reset by a clinician."""
+
+    __tablename__ = "patient_profiles"
+    patient_id: Mapped[int] = mapped_column(ForeignKey("patients.id"), primary_key=True)
+    profile_json: Mapped[str] = mapped_column(Text)
+    sessions: Mapped[int] = mapped_column(default=0)
+    updated_at: Mapped[datetime] = mapped_column(default=utcnow)
 
 
 class AnswerRow(Base):
@@ -223,6 +239,7 @@ class SessionView:
     result: Mapping[str, Any] | None
     paired: bool
     clinician_name: str | None = None  # who created and ran it (not who is viewing)
+    adaptation: Mapping[str, Any] | None = None  # whether and how it was adapted (0005)
 
 
 @dataclass(frozen=True, slots=True)
@@ -308,6 +325,9 @@ class Store:
         self._journal_writer: JournalWriter | None = None
         self.inline_answers = self.engine.dialect.name == "sqlite"
         self._writer_lock = threading.Lock()
+        # One profile change at a time in this process (SQLite has no row locks; a
+        # PostgreSQL server also locks the rows, for a second process).
+        self._profile_lock = threading.Lock()
 
     def close(self) -> None:
         """Commit the journal records still queued, then release the connections."""
@@ -490,7 +510,9 @@ class Store:
         language: str,
         pairing_code_hash: str,
         pairing_expires_at: datetime,
+        adaptation: Mapping[str, Any] | None = None,
     ) -> str:
+        """A new session; ``adaptation`` records whether and how it is adapted to its patient."""
         session_id = secrets.token_hex(8)
         with self._tx() as db:
             db.add(
@@ -503,6 +525,9 @@ class Store:
                     language=language,
                     pairing_code_hash=pairing_code_hash,
                     pairing_expires_at=pairing_expires_at,
+                    adaptation_json=(
+                        None if adaptation is None else json.dumps(adaptation, default=str)
+                    ),
                 )
             )
         return session_id
@@ -929,6 +954,97 @@ class Store:
                 for r in db.scalars(stmt).all()
             ]
 
+    # --- patient profiles (migration 0005) ------------------------------------------
+    def patient_profile(self, patient_id: int) -> PatientProfile | None:
+        """The patient's profile (``None``: nothing learned or reset yet); an unreadable
+        stored profile is a ``StorageError`` saying to reset it."""
+        with self._tx() as db:
+            row = db.get(ProfileRow, patient_id)
+            return None if row is None else _profile_of(row)
+
+    def profile_sessions(self, patient_ids: Sequence[int]) -> dict[int, int]:
+        """patient id → sessions in their profile, for the patients that have one."""
+        with self._tx() as db:
+            rows = db.execute(
+                select(ProfileRow.patient_id, ProfileRow.sessions).where(
+                    ProfileRow.patient_id.in_(list(patient_ids)), ProfileRow.sessions > 0
+                )
+            ).all()
+            return {int(pid): int(n) for pid, n in rows}
+
+    def save_profile(self, patient_id: int, profile: PatientProfile) -> None:
+        """Store ``profile`` as the patient's (an import; learning uses ``learn_session``)."""
+        with self._profile_lock, self._tx() as db:
+            if db.get(Patient, patient_id) is None:
+                raise StorageError(f"no patient {patient_id}")
+            _put_profile(db, patient_id, profile)
+
+    def reset_profile(self, patient_id: int) -> int:
+        """Forget what was learned about the patient (the clinician's reset); how many
+        sessions the profile held. Sessions learned before stay learned: never again."""
+        with self._profile_lock, self._tx() as db:
+            patient = db.get(Patient, patient_id)
+            if patient is None:
+                raise StorageError(f"no patient {patient_id}")
+            row = db.get(ProfileRow, patient_id, with_for_update=True)
+            forgotten = 0 if row is None else row.sessions
+            _put_profile(db, patient_id, PatientProfile(patient.code).reset())
+            return forgotten
+
+    def learn_session(
+        self,
+        session_id: str,
+        learn: Callable[[PatientProfile, Sequence[Mapping[str, Any]]], PatientProfile],
+    ) -> PatientProfile | None:
+        """Add to the patient's profile the session's journal records not learned yet
+        (``learn(profile, records)`` gives the new profile), in one transaction that also
+        notes the last record learned, so no record is ever learned twice; ``None`` when
+        there was nothing new."""
+        self.flush_journal()
+        with self._profile_lock, self._tx() as db:
+            session = db.get(SessionRow, session_id, with_for_update=True)
+            if session is None:
+                raise StorageError(f"no session {session_id!r}")
+            after = session.profile_seq or 0
+            rows = db.scalars(
+                select(JournalRow)
+                .where(JournalRow.session_id == session_id, JournalRow.seq > after)
+                .order_by(JournalRow.seq)
+            ).all()
+            if not rows:
+                return None
+            patient = db.get(Patient, session.patient_id)
+            assert patient is not None
+            row = db.get(ProfileRow, session.patient_id, with_for_update=True)
+            current = PatientProfile(patient.code) if row is None else _profile_of(row)
+            learned = learn(current, [json.loads(r.payload_json) for r in rows])
+            _put_profile(db, session.patient_id, learned)
+            session.profile_seq = rows[-1].seq
+            return learned
+
+
+def _profile_of(row: ProfileRow) -> PatientProfile:
+    try:
+        data = json.loads(row.profile_json)
+        if not isinstance(data, dict):
+            raise ValueError("not an object")
+        return PatientProfile.from_dict(data, f"the stored profile of patient {row.patient_id}")
+    except (ValueError, HriplanError) as error:
+        raise StorageError(
+            f"the stored profile of patient {row.patient_id} is unreadable ({error})",
+            hint="reset the patient's profile on their record page",
+        ) from None
+
+
+def _put_profile(db: Session, patient_id: int, profile: PatientProfile) -> None:
+    row = db.get(ProfileRow, patient_id)
+    text = json.dumps(profile.to_dict())
+    if row is None:
+        db.add(ProfileRow(patient_id=patient_id, profile_json=text, sessions=profile.sessions,
+                          updated_at=utcnow()))
+    else:
+        row.profile_json, row.sessions, row.updated_at = text, profile.sessions, utcnow()
+
 
 _INSERT_ANSWER = insert(Base.metadata.tables["answers"])
 _INSERT_JOURNAL = insert(Base.metadata.tables["journal"])
@@ -1107,6 +1223,7 @@ def _view(row: SessionRow, patient_code: str, clinician_name: str | None = None)
         result=json.loads(row.result_json) if row.result_json else None,
         paired=row.tablet_token_hash is not None,
         clinician_name=clinician_name,
+        adaptation=json.loads(row.adaptation_json) if row.adaptation_json else None,
     )
 
 

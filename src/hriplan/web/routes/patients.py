@@ -8,7 +8,7 @@ from typing import Any
 from fastapi import APIRouter, HTTPException, Request
 from fastapi.responses import HTMLResponse, RedirectResponse, Response
 
-from hriplan.web import access, charts
+from hriplan.web import access, adapt, charts
 from hriplan.web.deps import CSRF, ClinicianDep, StateDep, WebState
 from hriplan.web.storage import Clinician, PatientView, SessionView, StorageError
 
@@ -25,11 +25,13 @@ def _record(
 ) -> HTMLResponse:
     sessions = _sessions(state, patient)
     task_texts: dict[str, str] = {}
+    task_langs: dict[str, str] = {}
     for view in sessions:  # newest first: the newest task file of each instrument
         if view.task_name not in task_texts:
             row = state.store.session_row(view.id)
             if row is not None:
                 task_texts[view.task_name] = row.task_yaml
+                task_langs[view.task_name] = row.language
     notes: dict[str, list[Any]] = {}
     for note in state.store.notes([v.id for v in sessions]):
         notes.setdefault(note.session_id, []).append(note)
@@ -39,8 +41,26 @@ def _record(
         charts=charts.score_charts(sessions, task_texts),
         completeness={v.id: state.manager.completeness(v.id)["state"] for v in sessions},
         users=state.store.clinicians() if clinician.is_admin else [],
+        **_profile(state, patient, [(n, t, task_langs[n]) for n, t in task_texts.items()]),
         **extra,
     )
+
+
+def _profile(
+    state: WebState, patient: PatientView, tasks: list[tuple[str, str, str]]
+) -> dict[str, Any]:
+    """The patient's profile and what their next sessions would adapt, for the page."""
+    try:
+        profile = state.store.patient_profile(patient.id)
+    except StorageError as error:
+        return {"profile": None, "profile_error": str(error), "next_adaptations": []}
+    if profile is None or profile.sessions == 0:
+        return {"profile": None, "profile_error": None, "next_adaptations": []}
+    return {
+        "profile": adapt.profile_rows(profile),
+        "profile_error": None,
+        "next_adaptations": adapt.next_adaptations(state.manager, patient.id, tasks),
+    }
 
 
 @router.get("/patients/{code}", response_class=HTMLResponse)
@@ -150,3 +170,20 @@ async def assign_patient(
                       target="patient assignment", patient_code=code,
                       detail=f"clinician={owner or 'none'} team={team or 'none'}")
     return RedirectResponse(f"/patients/{code}", status_code=303)
+
+
+@router.post("/patients/{code}/profile/reset", response_model=None, dependencies=CSRF)
+async def reset_profile(
+    request: Request, code: str, state: StateDep, clinician: ClinicianDep
+) -> Response:
+    """Forget what was learned about the patient's interaction (their scores stay)."""
+    patient = access.patient_or_403(state.store, clinician, code, action="change",
+                                    target="patient profile reset", audit_ok=False)
+    try:
+        forgotten = state.store.reset_profile(patient.id)
+    except StorageError as error:
+        return _record(request, state, clinician, patient, status_code=400, error=str(error))
+    state.store.audit(clinician=clinician, action="change", outcome="ok",
+                      target="patient profile reset", patient_code=code,
+                      detail=f"forgot {forgotten} session(s)")
+    return RedirectResponse(f"/patients/{code}#profile", status_code=303)

@@ -10,7 +10,7 @@ from pydantic import BaseModel, ValidationError
 from starlette.concurrency import run_in_threadpool
 
 from hriplan.errors import HriplanError
-from hriplan.web import access, auth, catalog
+from hriplan.web import access, adapt, auth, catalog
 from hriplan.web.deps import (
     CSRF,
     SUPPORTED_LANGUAGES,
@@ -43,6 +43,7 @@ def _console(
     return state.page(
         request, "console.html", status_code=status_code, clinician=clinician,
         patients=[(p.id, p.code, p.created_at) for p in patients],
+        profiles=store.profile_sessions([p.id for p in patients]),
         sessions=store.sessions_of(ids), patient_filter=patient_filter,
         tasks=catalog.available_tasks(store), **extra,
     )
@@ -111,12 +112,19 @@ async def create_session(request: Request, state: StateDep, clinician: Clinician
             raise StorageError(f"unsupported language {lang!r}", hint="use en or es")
         task_text = catalog.task_text(store, task_name)
         await run_in_threadpool(catalog.require_playable, task_text, lang)
+        # The switch is on unless the form shows it unticked ("Adapt to this patient").
+        requested = form.get("adapt") == "on" or "adapt_shown" not in form
+        adaptation = await run_in_threadpool(
+            adapt.for_new_session, state.manager, patient_id=patient_id,
+            task_name=task_name, task_yaml=task_text, lang=lang, requested=requested,
+        )
         live = state.manager.create(
             patient_id=patient_id,
             clinician_id=clinician.id,
             task_name=task_name,
             task_yaml=task_text,
             language=lang,
+            adaptation=adaptation,
         )
     except HriplanError as error:
         return _console(request, state, clinician, status_code=400, error=str(error))

@@ -69,7 +69,7 @@
   // speech that fails at once, as in a browser without a voice). Speech that never ends
   // is bounded (an estimate from its length, at most the speech cap, never less than the
   // reading time; longer while the browser still says it is speaking).
-  function speak(text, speechLang) {
+  function speak(text, speechLang, rate) {
     return new Promise(function (resolve) {
       const started = Date.now();
       const reading = readingMs(text);
@@ -90,6 +90,7 @@
         utterance.lang = speechLang || lang;
         const voice = voiceFor(speechLang);
         if (voice) utterance.voice = voice;
+        if (rate) utterance.rate = rate;
         utterance.onend = finish;
         utterance.onerror = finishAfterReading;
         window.speechSynthesis.cancel();
@@ -237,13 +238,23 @@
     request_charge: ui.wait_charge,
     wait_charge: ui.wait_charge,
     pause: ui.paused,
+    adapt: "",  // the patient's adaptation of one act (hriplan.adaptation): kept for its Say
   };
+  // act id -> the speech rate its adapt behaviour asked for (a page's volume is at its top).
+  const adaptedRate = {};
 
   function runBehavior(command) {
     const text = behaviorText[command.name];
     if (text === undefined) {
       send({ type: "failed", command_id: command.id, reason: "the tablet cannot run behaviour " + command.name });
       return;
+    }
+    if (command.name === "adapt") {
+      const args = {};
+      (Array.isArray(command.args) ? command.args : Object.entries(command.args || {}))
+        .forEach(function (pair) { args[pair[0]] = pair[1]; });
+      const rate = parseFloat(args.rate);
+      if (args.act && rate > 0) adaptedRate[args.act] = rate;
     }
     // The behaviour's words were already spoken by the Say before it: only show them.
     if (text) actText.textContent = text;
@@ -259,7 +270,7 @@
         openForm.hidden = true;
         actText.textContent = message.text;
         setState(ui.listen_to_me);
-        speak(message.text, message.lang).then(function () { send({ type: "done", command_id: message.id }); });
+        speak(message.text, message.lang, adaptedRate[message.act_id]).then(function () { send({ type: "done", command_id: message.id }); });
         break;
       case "show_options":
         renderOptions(message.options);
