@@ -85,7 +85,9 @@ class PairedSession:
 
 
 def paired_session(server: RunningServer, patient: str, task_yaml: str = FOUR_QUESTIONS,
-                   task_name: str = "four-questions") -> PairedSession:
+                   task_name: str = "four-questions",
+                   form: dict[str, str] | None = None) -> PairedSession:
+    """A session of a (registered if new) patient, paired; ``form``: more start-form fields."""
     client, token = signed_in(server)
     client.post("/patients", data={"code": patient, "csrf_token": token})
     if server.store.task_yaml(task_name) is None:
@@ -94,7 +96,8 @@ def paired_session(server: RunningServer, patient: str, task_yaml: str = FOUR_QU
         assert saved.status_code == 200, saved.text
     created = client.post(
         "/sessions",
-        data={"patient_code": patient, "task": task_name, "lang": "en", "csrf_token": token},
+        data={"patient_code": patient, "task": task_name, "lang": "en", "csrf_token": token,
+              **(form or {})},
     )
     assert created.status_code == 303, created.text
     session_id = created.headers["location"].rsplit("/", 1)[-1]
