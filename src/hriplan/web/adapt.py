@@ -217,10 +217,11 @@ CHANNEL_NAMES = {"touch": "Tablet buttons (touch)", "voice": "Voice"}
 def profile_rows(profile: PatientProfile) -> dict[str, Any]:
     """The profile for the patient's page: per kind of question, per channel, walking away."""
     kinds = [behaviour_row(f"{kind} questions", b) for kind, b in sorted(profile.kinds.items())]
+    if len(kinds) != 1:  # one kind only: its row is the pooled one
+        kinds.insert(0, behaviour_row("all questions", profile.overall))
     return {
         "sessions": profile.sessions,
-        "overall": behaviour_row("all questions", profile.overall),
-        "kinds": kinds,
+        "rows": kinds,
         "channels": [
             {"name": CHANNEL_NAMES.get(name, name), **rate_text(rate)}
             for name, rate in sorted(profile.channels.items())
