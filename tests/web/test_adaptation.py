@@ -18,13 +18,13 @@ import pytest
 pytest.importorskip("sqlalchemy")
 pytest.importorskip("alembic")
 
-from sqlalchemy import MetaData, create_engine, insert, text  # noqa: E402
+from sqlalchemy import MetaData, create_engine, insert, text
 
-from hriplan.adaptation.profiles import PatientProfile, kinds_of, listens_of_journal  # noqa: E402
-from hriplan.web import migrations  # noqa: E402
-from hriplan.web.storage import StorageError, Store, utcnow  # noqa: E402
+from hriplan.adaptation.profiles import PatientProfile, kinds_of, listens_of_journal
+from hriplan.web import migrations
+from hriplan.web.storage import StorageError, Store, utcnow
 
-from .conftest import RunningServer  # noqa: E402
+from .conftest import RunningServer
 
 HEARING_LOSS = 0.6
 
@@ -51,8 +51,12 @@ def hearing_loss_profile(code: str) -> PatientProfile:
 
 def _session(store: Store, patient: int) -> str:
     return store.create_session(
-        patient_id=patient, clinician_id=None, task_name="barthel", task_yaml="x",
-        language="en", pairing_code_hash="c" * 64,
+        patient_id=patient,
+        clinician_id=None,
+        task_name="barthel",
+        task_yaml="x",
+        language="en",
+        pairing_code_hash="c" * 64,
         pairing_expires_at=utcnow() + timedelta(minutes=5),
     )
 
@@ -113,11 +117,23 @@ def test_migration_0005_from_0004_keeps_the_data_and_adds_profiles(db_url: str) 
     assert "patient_profiles" not in tables.tables
     now = utcnow()
     with engine.begin() as connection:
-        connection.execute(insert(tables.tables["patients"]).values(
-            id=1, code="P-0004", created_at=now, clinician_id=None))
-        connection.execute(insert(tables.tables["sessions"]).values(
-            id="s-0004", patient_id=1, task_name="barthel", task_yaml="x", language="en",
-            status="finished", created_at=now, result_json=json.dumps({"total": 90})))
+        connection.execute(
+            insert(tables.tables["patients"]).values(
+                id=1, code="P-0004", created_at=now, clinician_id=None
+            )
+        )
+        connection.execute(
+            insert(tables.tables["sessions"]).values(
+                id="s-0004",
+                patient_id=1,
+                task_name="barthel",
+                task_yaml="x",
+                language="en",
+                status="finished",
+                created_at=now,
+                result_json=json.dumps({"total": 90}),
+            )
+        )
     engine.dispose()
 
     store = Store(db_url)  # upgrades to the head
@@ -182,9 +198,11 @@ def test_an_adapted_session_shows_what_was_adapted_and_why(shared_server: Runnin
     page = _page(shared_server, session.client, f"/sessions/{session.session_id}")
     lines = re.findall(r'<li class="adaptation-line">(.*?)</li>', page, re.S)
     assert lines, page
-    assert lines[0].startswith("Adapted: q1, q2, q3, q4: the tablet&#39;s buttons first, "
-                               "louder voice (volume ×1.4) <em>because</em> option questions "
-                               "not understood")
+    assert lines[0].startswith(
+        "Adapted: q1, q2, q3, q4: the tablet&#39;s buttons first, "
+        "louder voice (volume ×1.4) <em>because</em> option questions "
+        "not understood"
+    )
     # the stored record, and the model: the plan ran the adapt behaviour of every item
     view = shared_server.store.session_view(session.session_id)
     assert view is not None and view.adaptation is not None and view.adaptation["applied"]
@@ -209,7 +227,7 @@ def test_with_the_switch_off_the_session_is_todays(shared_server: RunningServer)
     _with_profile(shared_server, "P-SWITCHED")
     off, off_live = _play(shared_server, "P-SWITCHED", OFF)
     plain, plain_live = _play(shared_server, "P-PLAIN", None)  # no profile at all
-    on, on_live = _play(shared_server, "P-SWITCHED", ON)
+    _, on_live = _play(shared_server, "P-SWITCHED", ON)
     assert off_live.compiled.problem_text() == plain_live.compiled.problem_text()
     assert off_live.compiled is plain_live.compiled  # the same prepared task, unadapted
     assert _steps(shared_server, off.session_id) == _steps(shared_server, plain.session_id)
@@ -240,8 +258,7 @@ def test_the_reset_is_permission_checked_and_audited(shared_server: RunningServe
 
     stranger = httpx.Client(base_url=shared_server.base_url, follow_redirects=False, timeout=30)
     login = csrf_of(stranger.get("/login").text)
-    stranger.post("/login", data={"username": other[0], "password": other[1],
-                                  "csrf_token": login})
+    stranger.post("/login", data={"username": other[0], "password": other[1], "csrf_token": login})
     token = csrf_of(stranger.get("/console").text)
     refused = stranger.post("/patients/P-RESET/profile/reset", data={"csrf_token": token})
     assert refused.status_code == 403
@@ -257,7 +274,8 @@ def test_the_reset_is_permission_checked_and_audited(shared_server: RunningServe
     assert store.profile_sessions([patient]) == {}
     assert "No profile yet" in _page(shared_server, client, "/patients/P-RESET")
     entries = store.audit_entries(patient_code="P-RESET")
-    outcomes = [(e.username, e.outcome, e.detail) for e in entries
-                if e.target == "patient profile reset"]
+    outcomes = [
+        (e.username, e.outcome, e.detail) for e in entries if e.target == "patient profile reset"
+    ]
     assert ("dr-test", "ok", "forgot 1 session(s)") in outcomes
     assert any(user == other[0] and outcome == "refused" for user, outcome, _ in outcomes)

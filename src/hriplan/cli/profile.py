@@ -8,7 +8,18 @@ from typing import Annotated
 
 import typer
 
+from hriplan.cli.web import DatabaseUrl, DataDir
 from hriplan.errors import HriplanError
+
+# The options ``hriplan run`` shares with ``profile simulate``.
+ProfileFile = Annotated[
+    Path | None,
+    typer.Option("--profile", help="A patient profile (hriplan profile learn): adapt to it."),
+]
+Adapt = Annotated[
+    bool,
+    typer.Option("--adapt/--no-adapt", help="Adapt to the profile (--no-adapt: today's session)."),
+]
 
 
 def _load_or_new(path: Path, patient: str | None) -> object:
@@ -86,6 +97,39 @@ def register(app: typer.Typer) -> None:
         PatientProfile.load(profile).reset().save(profile)
         typer.echo(f"{profile}: reset")
 
+    @group.command("import")
+    def import_command(
+        profile: Annotated[Path, typer.Argument(help="Profile file (hriplan profile learn).")],
+        patient: Annotated[str, typer.Argument(help="The patient's code in the web console.")],
+        db: DatabaseUrl = None,
+        data_dir: DataDir = None,
+    ) -> None:
+        """Make a profile file the profile of a web-console patient (replacing theirs; the
+        audit log records it). Their next sessions are adapted to it."""
+        from dataclasses import replace
+
+        from hriplan.adaptation.profiles import PatientProfile
+        from hriplan.cli.web import _require_web_extra, _web_config
+
+        _require_web_extra()
+        from hriplan.web.storage import Store
+
+        learned = PatientProfile.load(profile)
+        config = _web_config(data_dir, db)
+        store = Store(config.database_url)
+        try:
+            patient_id = store.patient_id(patient)
+            if patient_id is None:
+                raise HriplanError(f"no patient {patient!r} in {config.database_url}",
+                                   hint="register the patient in the console first")
+            store.save_profile(patient_id, replace(learned, patient=patient))
+            store.audit(clinician=None, action="change", outcome="ok",
+                        target="patient profile imported", patient_code=patient,
+                        detail=f"{learned.sessions} session(s) from {profile.name}")
+        finally:
+            store.close()
+        typer.echo(f"patient {patient}: profile of {learned.sessions} session(s) imported")
+
     @group.command("simulate")
     def simulate_command(
         profile: Annotated[Path, typer.Argument(help="Profile file (created if missing).")],
@@ -94,13 +138,12 @@ def register(app: typer.Typer) -> None:
         hearing: Annotated[float, typer.Option(help="Simulated hearing loss (0-1).")] = 0.0,
         slow: Annotated[bool, typer.Option(help="A slow responder.")] = False,
         wander: Annotated[float, typer.Option(help="Per-command walk-away chance.")] = 0.0,
-        adapt: Annotated[bool, typer.Option(help="Adapt to the profile (--no-adapt: off).")] = True,
+        adapt: Adapt = True,
         journal: Annotated[Path | None, typer.Option(help="Journal file to write.")] = None,
     ) -> None:
         """One simulated session adapted to the profile; the profile then learns from it."""
-        from hriplan.adaptation.policy import decide
         from hriplan.adaptation.profiles import PatientProfile, kinds_of, listens_of_journal
-        from hriplan.adaptation.session import prepare_adapted, run_patient
+        from hriplan.adaptation.session import adaptation_for, prepare_adapted, run_patient
         from hriplan.execution.journal import Journal, MemoryJournal, TeeJournal
         from hriplan.execution.session import prepare
         from hriplan.robots.sim import PatientTraits
@@ -110,8 +153,7 @@ def register(app: typer.Typer) -> None:
         current = _load_or_new(profile, None)
         assert isinstance(current, PatientProfile)
         base = prepare(task, "en")
-        buttons = {n for n, a in base.script.acts.items() if a.options}
-        adaptation = decide(current, base.compiled, buttons) if adapt else None
+        adaptation = adaptation_for(current, base) if adapt else None
         prepared = prepare_adapted(base, adaptation)
         memory = MemoryJournal()
         sink = TeeJournal(memory, Journal(journal)) if journal else memory

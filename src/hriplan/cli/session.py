@@ -10,6 +10,7 @@ from typing import Annotated, Any
 
 import typer
 
+from hriplan.cli.profile import Adapt, ProfileFile
 from hriplan.errors import HriplanError
 from hriplan.execution.journal import Journal, JournalSink, NullJournal, TeeJournal
 from hriplan.execution.view import describe
@@ -124,6 +125,20 @@ def _print_result(outcome: Any, journal_path: Path | None) -> None:
 ROBOTS = ("sim", "console", "voice", "ros2", "naoqi")
 
 
+class _WithHeader:
+    """A journal sink whose session record also carries ``extra`` (the adaptation)."""
+
+    def __init__(self, inner: JournalSink, extra: Mapping[str, Any]) -> None:
+        self.inner = inner
+        self.extra = extra
+
+    def write(self, record: Mapping[str, Any]) -> None:
+        self.inner.write({**record, **self.extra} if record.get("type") == "session" else record)
+
+    def close(self) -> None:
+        self.inner.close()
+
+
 def _backend_for(robot: str, prepared: Any, listen_timeout_s: float | None, url: str | None) -> Any:
     """The real-time back end called ``robot`` (extras are imported only when chosen)."""
     if robot == "console":
@@ -162,19 +177,34 @@ def run_session(
     listen_timeout_s: float | None = None,
     pace_s: float = 0.0,
     robot_url: str | None = None,
+    profile: Path | None = None,
+    adapt: bool = True,
 ) -> int:
-    """Run one session with the live view; the exit code (0 completed, 1 handed over)."""
+    """Run one session with the live view; the exit code (0 completed, 1 handed over).
+    With ``profile`` (and ``adapt``) the task is compiled with that patient's adaptation."""
     from hriplan.execution.session import prepare, run_on_backend, run_simulated
 
     planner_obj = _planner(planner, planner_cmd)
     prepared = prepare(task, lang, planner_obj)
+    header: dict[str, Any] = {}
+    if profile is not None and adapt:
+        from hriplan.adaptation.profiles import PatientProfile
+        from hriplan.adaptation.session import adaptation_for, prepare_adapted
+
+        adaptation = adaptation_for(PatientProfile.load(profile), prepared)
+        prepared = prepare_adapted(prepared, adaptation, planner_obj)
+        lines = adaptation.summary()
+        for line in lines or ["nothing: the profile shows no need"]:
+            typer.echo(f"adapted: {line}")
+        if lines:
+            header["adaptation"] = {**adaptation.to_dict(), "summary": lines}
     journal_path = journal
     if write_journal and journal_path is None:
         journal_path = default_journal_path(task, f"{robot}{seed if robot == 'sim' else ''}")
     file_sink: JournalSink = (
         Journal(journal_path) if write_journal and journal_path else NullJournal()
     )
-    sinks: list[JournalSink] = [file_sink]
+    sinks: list[JournalSink] = [_WithHeader(file_sink, header) if header else file_sink]
     if not quiet:
         sinks.append(LiveView(speech=robot != "console"))
     if pace_s > 0:
@@ -240,12 +270,15 @@ def register(app: typer.Typer) -> None:
             float,
             typer.Option(help="Seconds to pause after each spoken line (to follow a simulation)."),
         ] = 0.0,
+        profile: ProfileFile = None,
+        adapt: Adapt = True,
     ) -> None:
         """Run one session of TASK and show it live; ends with the scored result."""
         code = run_session(
             task, robot=robot, seed=seed, lang=lang, planner=planner, planner_cmd=planner_cmd,
             journal=journal, write_journal=not no_journal, quiet=quiet,
             listen_timeout_s=listen_timeout, pace_s=pace, robot_url=robot_url,
+            profile=profile, adapt=adapt,
         )  # fmt: skip
         raise typer.Exit(code)
 

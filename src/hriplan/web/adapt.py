@@ -99,12 +99,15 @@ def for_new_session(
     adaptation = adaptation_for(profile, base)
     if adaptation.is_empty:
         return SessionAdaptation(
-            True, None, sessions,
+            True,
+            None,
+            sessions,
             f"nothing to adapt: the profile ({sessions} session{'s' * (sessions != 1)}) "
             "shows no need",
         )
-    return SessionAdaptation(True, adaptation, sessions, "",
-                             tuple(explain(adaptation, base, task_yaml, lang)))
+    return SessionAdaptation(
+        True, adaptation, sessions, "", tuple(explain(adaptation, base, task_yaml, lang))
+    )
 
 
 def explain(
@@ -132,8 +135,13 @@ def explain(
         for (change, because), items in grouped.items()
     ]
     if adaptation.call_back_soon:
-        lines.append({"items": [], "change": "calls the patient back at once when they leave",
-                      "because": adaptation.call_back_reason})
+        lines.append(
+            {
+                "items": [],
+                "change": "calls the patient back at once when they leave",
+                "because": adaptation.call_back_reason,
+            }
+        )
     return lines
 
 
@@ -238,11 +246,24 @@ def next_adaptations(
     out = []
     for name, text, lang in tasks[:TASKS_SHOWN]:
         try:
-            decided = for_new_session(manager, patient_id=patient_id, task_name=name,
-                                      task_yaml=text, lang=lang, requested=True)
+            decided = for_new_session(
+                manager,
+                patient_id=patient_id,
+                task_name=name,
+                task_yaml=text,
+                lang=lang,
+                requested=True,
+            )
         except Exception as error:  # a task that no longer plays must not break the page
             log.warning("adaptation of %s not shown: %s", name, error)
             continue
-        out.append({"task": name, "lang": lang, "applied": decided.applied,
-                    "note": decided.note, "lines": decided.lines})
+        out.append(
+            {
+                "task": name,
+                "lang": lang,
+                "applied": decided.applied,
+                "note": decided.note,
+                "lines": decided.lines,
+            }
+        )
     return out
