@@ -168,6 +168,9 @@ def learn_session(manager: SessionManager, session_id: str) -> PatientProfile | 
     row = store.session_row(session_id)
     if row is None:
         return None
+    after = row.profile_seq or 0
+    if not any(e.seq > after for e in store.journal(session_id, kinds=["answer"])):
+        return None  # no question was asked since: nothing to learn (and no task to prepare)
     kinds = kinds_of(base_prepared(manager, row.task_name, row.task_yaml, row.language).compiled)
     resumed = row.profile_seq is not None  # its first part is in the profile already
 
