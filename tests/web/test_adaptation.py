@@ -212,6 +212,7 @@ def test_an_adapted_session_shows_what_was_adapted_and_why(shared_server: Runnin
     header = shared_server.store.journal(session.session_id, kinds=["session"])[0].payload
     assert header["adaptation"]["acts"]["q1_a1"]["channel"] == "touch"
     assert "adapt_q1_a1" in live.compiled.problem_text()
+    assert any(e["text"].startswith("adapted: q1, q2, q3, q4: ") for e in live.timeline)
     # the session ended: its four answered questions are in the profile now
     profile = shared_server.store.patient_profile(patient)
     assert profile is not None and profile.sessions == 2

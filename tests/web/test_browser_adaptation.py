@@ -32,10 +32,14 @@ def test_the_console_shows_the_adaptation_and_the_profile(
     patient = store.patient_id("P-BROWSER")
     assert patient is not None
     store.save_profile(patient, hearing_loss_profile("P-BROWSER"))
+    steps.register_patient(console, "P-CPLAIN")  # no profile
     console.reload()
     option = console.locator("#session-patient option[value='P-BROWSER']")
     assert "profile of 1 session" in (option.text_content() or "")
-    assert console.is_checked("#session-adapt")
+    console.select_option("#session-patient", "P-CPLAIN")
+    assert not console.is_checked("#session-adapt")  # off by default without a profile
+    console.select_option("#session-patient", "P-BROWSER")
+    assert console.is_checked("#session-adapt")  # on by default with one
 
     session_id, code = steps.create_session(console, "P-BROWSER", "four-questions")
     lines = console.locator("#adaptation .adaptation-line")
@@ -55,6 +59,11 @@ def test_the_console_shows_the_adaptation_and_the_profile(
     assert taps == 4
     assert steps.wait_final(console) == "finished"
     assert [a.value for a in store.answers(session_id) if a.value] == ["yes"] * 4
+    assert "adapted: q1, q2, q3, q4" in (console.text_content("#timeline") or "")
+    report = console.context.new_page()
+    report.goto(f"{shared_server.base_url}/sessions/{session_id}/report")
+    assert "adapted to the patient: q1" in (report.text_content("#report-adaptation") or "")
+    report.close()
 
     console.goto(f"{shared_server.base_url}/patients/P-BROWSER")
     summary = console.text_content("#profile-summary") or ""

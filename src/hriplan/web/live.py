@@ -135,6 +135,10 @@ class LiveSession:
         # The patient's adaptation the task is compiled with (None: today's session).
         self.adaptation = adaptation.adaptation if adaptation is not None else None
         self.adaptation_header = adaptation.header() if adaptation is not None else {}
+        for line in adaptation.lines if adaptation is not None else ():
+            items = ", ".join(line["items"])
+            self.note("status", f"adapted: {items + ': ' if items else ''}{line['change']} "
+                                f"because {line['because']}")
         if resumption is not None:
             self._carry_on(resumption)
 
