@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import json
 import re
+import time
 from datetime import timedelta
 from functools import cache
 from typing import Any
@@ -184,6 +185,18 @@ def _play(server: RunningServer, code: str, form: dict[str, str] | None) -> tupl
     return session, live
 
 
+def _learned(server: RunningServer, patient: int, sessions: int) -> PatientProfile:
+    """The patient's profile once it holds ``sessions`` sessions (a session is learned just
+    after its final status is stored)."""
+    deadline = time.monotonic() + 20
+    while True:
+        profile = server.store.patient_profile(patient)
+        if profile is not None and profile.sessions >= sessions:
+            return profile
+        assert time.monotonic() < deadline, f"not learned: {profile}"
+        time.sleep(0.05)
+
+
 def _steps(server: RunningServer, session_id: str) -> list[str]:
     return [str(e.payload["step"]) for e in server.store.journal(session_id, kinds=["action"])]
 
@@ -214,8 +227,8 @@ def test_an_adapted_session_shows_what_was_adapted_and_why(shared_server: Runnin
     assert "adapt_q1_a1" in live.compiled.problem_text()
     assert any(e["text"].startswith("adapted: q1, q2, q3, q4: ") for e in live.timeline)
     # the session ended: its four answered questions are in the profile now
-    profile = shared_server.store.patient_profile(patient)
-    assert profile is not None and profile.sessions == 2
+    profile = _learned(shared_server, patient, 2)
+    assert profile.sessions == 2
     assert profile.channel("touch").n > hearing_loss_profile("x").channel("touch").n
     # the record page: the rates with their ranges, and what the next session would adapt
     record = _page(shared_server, session.client, "/patients/P-HEARING")
@@ -280,3 +293,59 @@ def test_the_reset_is_permission_checked_and_audited(shared_server: RunningServe
     ]
     assert ("dr-test", "ok", "forgot 1 session(s)") in outcomes
     assert any(user == other[0] and outcome == "refused" for user, outcome, _ in outcomes)
+
+
+def test_a_stopped_session_is_learned_too(shared_server: RunningServer) -> None:
+    from .tablet_player import Player, paired_session
+
+    session = paired_session(shared_server, "P-STOPPED", form=OFF)
+    with session.connect() as socket:
+        playing = Player(socket)
+        session.start()
+        while not playing.answers:  # one question answered, then the clinician stops
+            playing.step()
+        stopped = session.client.post(
+            f"/api/sessions/{session.session_id}/stop", headers={"x-csrf-token": session.csrf}
+        )
+        assert stopped.status_code == 200, stopped.text
+    assert session.wait_final() == "stopped"
+    patient = shared_server.store.patient_id("P-STOPPED")
+    assert patient is not None
+    profile = _learned(shared_server, patient, 1)
+    assert profile.sessions == 1 and 1 <= profile.overall.listens < 4
+
+
+def test_sessions_a_server_stop_interrupted_are_learned_at_start(tmp_path: Any) -> None:
+    from hriplan.web import catalog
+    from hriplan.web.config import WebConfig
+
+    from .conftest import start_server
+
+    data = tmp_path / "data"
+    data.mkdir()
+    url = WebConfig(data_dir=data).database_url
+    store = Store(url)
+    patient = store.add_patient("P-CUT", None)
+    session_id = store.create_session(
+        patient_id=patient,
+        clinician_id=None,
+        task_name="barthel",
+        task_yaml=catalog.task_text(store, "barthel"),
+        language="en",
+        pairing_code_hash="d" * 64,
+        pairing_expires_at=utcnow() + timedelta(minutes=5),
+    )
+    store.set_status(session_id, "running")
+    records, _kinds = _hearing_loss_run()
+    for seq, record in enumerate(records[: len(records) // 2], start=1):
+        store.add_journal(session_id, seq, str(record["type"]), record)
+    store.close()  # the server "died" with the session running
+
+    server = start_server(data, db_url=url)
+    try:
+        view = server.store.session_view(session_id)
+        assert view is not None and view.status == "interrupted"
+        profile = server.store.patient_profile(patient)
+        assert profile is not None and profile.sessions == 1 and profile.overall.listens > 0
+    finally:
+        server.stop()

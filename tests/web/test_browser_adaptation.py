@@ -5,6 +5,7 @@ patient page shows the profile, learned from that session too, and resets it."""
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 from typing import Any
 
@@ -65,6 +66,10 @@ def test_the_console_shows_the_adaptation_and_the_profile(
     assert "adapted to the patient: q1" in (report.text_content("#report-adaptation") or "")
     report.close()
 
+    deadline = time.monotonic() + 20  # learned just after the final status is stored
+    while store.profile_sessions([patient]) != {patient: 2}:
+        assert time.monotonic() < deadline, store.profile_sessions([patient])
+        time.sleep(0.05)
     console.goto(f"{shared_server.base_url}/patients/P-BROWSER")
     summary = console.text_content("#profile-summary") or ""
     assert "Learned from 2 sessions" in summary
