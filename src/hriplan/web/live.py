@@ -634,9 +634,10 @@ class LiveSession:
         await self.backend.notify({"type": "ended", "status": status})
         await self.backend.close()
         self.manager.retire(self)
-        # What this session showed about the patient's interaction, into their profile.
-        await asyncio.to_thread(adapt.learn_quietly, self.manager, self.session_id)
         await self._broadcast()
+        # What this session showed about the patient's interaction, into their profile
+        # (after the consoles were told the session ended: they need not wait for it).
+        await asyncio.to_thread(adapt.learn_quietly, self.manager, self.session_id)
 
 
 class SessionManager:
