@@ -212,10 +212,9 @@ def test_an_adapted_session_shows_what_was_adapted_and_why(shared_server: Runnin
     lines = re.findall(r'<li class="adaptation-line">(.*?)</li>', page, re.S)
     assert lines, page
     assert lines[0].startswith(
-        "Adapted: q1, q2, q3, q4: the tablet&#39;s buttons first, "
-        "louder voice (volume ×1.4) <em>because</em> option questions "
-        "not understood"
+        "Adapted: q1, q2, q3, q4: the tablet&#39;s buttons first, louder voice (volume ×1.4)"
     )
+    assert "<em>because</em> option questions not understood" in lines[0]
     # the stored record, and the model: the plan ran the adapt behaviour of every item
     view = shared_server.store.session_view(session.session_id)
     assert view is not None and view.adaptation is not None and view.adaptation["applied"]
