@@ -96,6 +96,34 @@ class Adaptation:
             "call_back_reason": self.call_back_reason,
         }
 
+    @staticmethod
+    def from_dict(data: Mapping[str, Any], source: str = "adaptation") -> Adaptation:
+        """The adaptation ``to_dict`` wrote (a journal's header): what a replay compiles."""
+        try:
+            acts = {
+                str(name): ActAdaptation(
+                    channel=str(act.get("channel", "voice")),
+                    speech_rate=float(act.get("speech_rate", 1.0)),
+                    volume=float(act.get("volume", 1.0)),
+                    listen_timeout_s=(
+                        None if act.get("listen_timeout_s") is None
+                        else float(act["listen_timeout_s"])
+                    ),
+                    reasons=tuple(str(r) for r in act.get("reasons") or ()),
+                )
+                for name, act in dict(data.get("acts") or {}).items()
+            }
+            return Adaptation(
+                acts=acts,
+                call_back_soon=bool(data.get("call_back_soon", False)),
+                call_back_reason=str(data.get("call_back_reason", "")),
+            )
+        except (TypeError, ValueError, AttributeError) as error:
+            raise AdaptationError(
+                f"{source}: not an adaptation ({type(error).__name__}: {error})",
+                hint="it is written by Adaptation.to_dict",
+            ) from None
+
     def summary(self) -> list[str]:
         """One line per change, with its reason (what the console shows)."""
         lines = []
