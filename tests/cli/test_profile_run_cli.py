@@ -60,6 +60,9 @@ def test_run_adapts_to_a_profile_and_no_adapt_is_todays_session(
     assert "adaptation" not in plain_header
     assert "adapted:" not in off_output and "adaptation" not in off_header
     assert off_steps == plain_steps and off_steps != steps
+    # the adapted journal replays: the replay compiles the adaptation its header records
+    replayed = CliRunner().invoke(app, ["replay", str(tmp_path / "adapted.jsonl")])
+    assert replayed.exit_code == 0 and "same result" in replayed.output, replayed.output
 
 
 def test_a_bad_profile_is_a_clear_error(tmp_path: Path) -> None:

@@ -29,7 +29,7 @@ from hriplan.execution.executor import (
     SessionCore,
 )
 from hriplan.execution.journal import JournalContents, MemoryJournal, read_journal
-from hriplan.execution.session import PreparedTask, new_core, prepare, score
+from hriplan.execution.session import PreparedTask, new_core, prepare, prepare_compiled, score
 from hriplan.planner.api import Planner
 from hriplan.planner.backends import get_planner
 from hriplan.robots.base import Percept, is_event, malformed_field, percept_from_dict
@@ -108,6 +108,9 @@ def restore_journal(
     if planner is None:
         planner = get_planner(planner_name if planner_name != "cmd" else "builtin")
     prepared = prepare(task, lang, planner, today=today, place=place, now=_recorded_clock(contents))
+    adapted = header.get("adaptation")
+    if isinstance(adapted, dict):  # the session ran adapted to its patient: compile it so
+        prepared = _adapted(prepared, adapted, planner, f"{path}: the header's adaptation")
     memory = MemoryJournal()
     core = new_core(
         prepared,
@@ -129,6 +132,26 @@ def restore_journal(
     )
     decision = _rerun(contents, core, report)
     return Restored(contents, prepared, planner, core, decision, memory, report)
+
+
+def _adapted(
+    base: PreparedTask, data: dict[str, Any], planner: Planner, source: str
+) -> PreparedTask:
+    """``base`` compiled again with the recorded adaptation (``prepare`` plus the
+    adaptation, as ``hriplan.adaptation.session.prepare_adapted`` does for a new session)."""
+    import time
+
+    from hriplan.adaptation.settings import Adaptation
+    from hriplan.model.compiler import compile_task
+
+    adaptation = Adaptation.from_dict(data, source)
+    if adaptation.is_empty:
+        return base
+    return prepare_compiled(
+        compile_task(base.compiled.task, base.lang, adaptation=adaptation),
+        name=base.name, lang=base.lang, planner=planner, today=base.today, place=base.place,
+        now=base.now, clock=base.now, planner_timeout_s=5.0, started=time.perf_counter(),
+    )  # fmt: skip
 
 
 def replay_journal(path: str | os.PathLike[str], planner: Planner | None = None) -> ReplayReport:
