@@ -163,3 +163,54 @@ def test_hriplan_resume_with_the_console_robot(tmp_path: Path) -> None:
     assert refused.returncode != 0
     assert "nothing to resume" in refused.stdout + refused.stderr
     assert "Traceback" not in refused.stdout + refused.stderr
+
+
+DATED_TASK = """\
+id: dated
+title: A mood item, then the year
+languages: [en]
+components:
+  - id: mood
+    acts:
+      - ask: How is your mood, from one to five?
+        answer: {type: number, min: 1, max: 5}
+  - id: year
+    acts:
+      - ask: What year is it now?
+        answer: {type: year, correct: {today: year}, points: 1}
+"""
+
+
+def test_answers_after_a_later_resume_are_judged_by_the_resumption_date(
+    tmp_path: Path,
+) -> None:
+    """A session started in 2020 and resumed today: the year asked after the resume is
+    right if it is this year, and the journal still replays (its resume record keeps the
+    date the answers after it were judged by)."""
+    import asyncio
+    import datetime as dt
+    import io
+
+    from hriplan.execution.resume import resume_on_backend
+    from hriplan.robots.console import ConsoleRobot
+
+    task = tmp_path / "dated.yaml"
+    task.write_text(DATED_TASK, encoding="utf-8")
+    full = tmp_path / "full.jsonl"
+    journal = Journal(full)
+    run_simulated(prepare(str(task), "en", today=dt.date(2020, 3, 2)), seed=5, journal=journal)
+    journal.close()
+    cut = tmp_path / "cut.jsonl"
+    _cut_after_answers(full, cut, 1)
+    this_year = dt.date.today().year
+    robot = ConsoleRobot(io.StringIO(f"{this_year}\n" * 5), lambda _: None, listen_timeout_s=5.0)
+
+    outcome = asyncio.run(resume_on_backend(cut, robot))
+
+    years = [a for a in outcome.answers if a.component == "year" and a.value is not None]
+    assert years and years[-1].correct is True, years
+    records = [json.loads(line) for line in cut.read_text(encoding="utf-8").splitlines()]
+    (resume,) = [r for r in records if r["type"] == "resume"]
+    assert resume["today"] == dt.date.today().isoformat() and resume["now"]
+    report = replay_journal(cut)
+    assert report.ok and report.ended, report.summary()

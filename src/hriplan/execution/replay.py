@@ -29,7 +29,14 @@ from hriplan.execution.executor import (
     SessionCore,
 )
 from hriplan.execution.journal import JournalContents, MemoryJournal, read_journal
-from hriplan.execution.session import PreparedTask, new_core, prepare, prepare_compiled, score
+from hriplan.execution.session import (
+    PreparedTask,
+    judge_by_clock,
+    new_core,
+    prepare,
+    prepare_compiled,
+    score,
+)
 from hriplan.planner.api import Planner
 from hriplan.planner.backends import get_planner
 from hriplan.robots.base import Percept, is_event, malformed_field, percept_from_dict
@@ -203,6 +210,8 @@ def _rerun(contents: JournalContents, core: SessionCore, report: ReplayReport) -
     holds = contents.of_type("held")
     actions = contents.of_type("action")
     batches = contents.of_type("percepts")
+    clocks = _resume_clocks(contents)
+    position = {id(record): line for line, record in enumerate(contents.records)}
     index = 0
     held = 0
     while isinstance(decision, Dispatch | Hold):
@@ -230,6 +239,9 @@ def _rerun(contents: JournalContents, core: SessionCore, report: ReplayReport) -
         if index >= len(batches):
             break  # killed after dispatching, before the percepts were written
         batch = batches[index]
+        while clocks and clocks[0][0] < position[id(batch)]:
+            _, today, now = clocks.pop(0)  # resumed later: judged by the resumption's clock
+            judge_by_clock(core, today, now)
         percepts = _percepts(contents, batch)
         _feed_events(core, decision, percepts)
         interrupted = batch.get("interrupted")
@@ -238,6 +250,21 @@ def _rerun(contents: JournalContents, core: SessionCore, report: ReplayReport) -
         )
         index += 1
     return decision
+
+
+def _resume_clocks(contents: JournalContents) -> list[tuple[int, dt.date, dt.time]]:
+    """(record position, date, clock) of each real-time resumption, in journal order."""
+    clocks = []
+    for line, record in enumerate(contents.records):
+        if record.get("type") != "resume" or not record.get("today"):
+            continue
+        try:
+            today = dt.date.fromisoformat(str(record["today"]))
+            now = dt.time.fromisoformat(str(record.get("now") or "00:00"))
+        except ValueError:
+            raise _bad(contents, record, "a resume record's date or clock is malformed") from None
+        clocks.append((line, today, now))
+    return clocks
 
 
 def _bad(contents: JournalContents, record: dict[str, Any], message: str) -> JournalError:

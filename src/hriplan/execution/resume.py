@@ -17,6 +17,7 @@ The simulated patient (:func:`resume_simulated`), the real-time back ends
 
 from __future__ import annotations
 
+import datetime as dt
 import os
 import time
 from collections.abc import Callable, Iterable
@@ -33,6 +34,7 @@ from hriplan.execution.session import (
     PreparedTask,
     SessionOutcome,
     end_record,
+    judge_by_clock,
     outcome_of,
     simulated_robot,
 )
@@ -142,6 +144,7 @@ def continue_journal(
     *,
     robot: str,
     seed: int | None = None,
+    wall_clock: bool = False,
 ) -> SinkT:
     """Reopen the journal for the rest of the session: the sink ``open_journal`` makes of
     its path gets a ``resume`` record, then every record the core writes from now on.
@@ -149,21 +152,29 @@ def continue_journal(
     A line the kill tore in half is cut off first (appending to it would corrupt the
     record that follows); the action record of a step cut before it was written is
     added, so the journal keeps one action record per step (replay relies on it).
+
+    ``wall_clock`` (a real-time resume): the answers from here on are judged by today's
+    date and the wall clock, which the ``resume`` record keeps for replay; a simulated
+    resume goes on in the session's own virtual time.
     """
     _seal_tail(resumption)
     journal = open_journal(resumption.path)
     point = resumption.point
-    journal.write(
-        {
-            "type": "resume",
-            "answers_kept": point.answers,
-            "actions_kept": point.actions,
-            "component": point.component,
-            "robot": robot,
-            "seed": seed,
-            "at": now_stamp(),
-        }
-    )
+    record: dict[str, Any] = {
+        "type": "resume",
+        "answers_kept": point.answers,
+        "actions_kept": point.actions,
+        "component": point.component,
+        "robot": robot,
+        "seed": seed,
+        "at": now_stamp(),
+    }
+    if wall_clock:
+        moment = dt.datetime.now()
+        record["today"] = moment.date().isoformat()
+        record["now"] = moment.time().isoformat(timespec="minutes")
+        judge_by_clock(resumption.core, moment.date(), None)
+    journal.write(record)
     decision = resumption.decision
     if isinstance(decision, Dispatch) and point.actions <= decision.index:
         journal.write(_action_record(resumption.restored, decision.index))
@@ -188,7 +199,11 @@ def resume_simulated(
         robot.connect(_info(resumption))
         drive = run_virtual(resumption.core, robot, start=resumption.decision)
         outcome = outcome_of(
-            prepared, resumption.core, drive, session_id=resumption.session_id, seed=seed,
+            prepared,
+            resumption.core,
+            drive,
+            session_id=resumption.session_id,
+            seed=seed,
             started=started,
         )
         journal.write(end_record(outcome))
@@ -217,6 +232,7 @@ async def resume_on_backend(
         resumption,
         lambda where: TeeJournal(Journal(where), *extra),
         robot=getattr(backend, "name", type(backend).__name__),
+        wall_clock=True,
     )
     try:
         try:
@@ -224,8 +240,12 @@ async def resume_on_backend(
         finally:
             await backend.close()
         outcome = outcome_of(
-            resumption.prepared, resumption.core, drive, session_id=resumption.session_id,
-            seed=None, started=started,
+            resumption.prepared,
+            resumption.core,
+            drive,
+            session_id=resumption.session_id,
+            seed=None,
+            started=started,
         )
         journal.write(end_record(outcome))
     finally:

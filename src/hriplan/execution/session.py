@@ -456,8 +456,14 @@ def answer_spaces(
 
 
 def _rates(rates: SimRates) -> dict[str, float]:
-    names = {"no_answer": "no_answer", "wrong": "wrong_answer", "implausible": "implausible",
-             "wrong_pose": "wrong_pose", "overshoot": "overshoot", "stage_missed": "stage_miss"}
+    names = {
+        "no_answer": "no_answer",
+        "wrong": "wrong_answer",
+        "implausible": "implausible",
+        "wrong_pose": "wrong_pose",
+        "overshoot": "overshoot",
+        "stage_missed": "stage_miss",
+    }
     return {names[k]: v for k, v in rates.model_dump().items() if v is not None}
 
 
@@ -729,7 +735,12 @@ def run_simulated(
     )
     drive = run_virtual(core, robot)
     outcome = outcome_of(
-        prepared, core, drive, session_id=session_id, seed=seed, started=started,
+        prepared,
+        core,
+        drive,
+        session_id=session_id,
+        seed=seed,
+        started=started,
         with_scores=with_scores,
     )
     sink.write(end_record(outcome))
@@ -759,6 +770,19 @@ def outcome_of(
         drive=drive,
         wall_seconds=time.perf_counter() - started,
     )
+
+
+def judge_by_clock(core: SessionCore, today: dt.date, now: dt.time | None) -> None:
+    """From here on, ``core`` judges date and time-of-day answers by ``today`` and ``now``
+    (``None``: the wall clock at each answer): a session resumed later is judged by the
+    date and time of its resumption, not of its start."""
+    converter = core.converter
+    if not isinstance(converter, ScriptConverter):
+        return
+    judge = converter.script.judge
+    if isinstance(judge, ModelJudge):
+        fresh = ModelJudge(judge.compiled, judge.lang, today=today, place=judge.place, now=now)
+        converter.script = dataclasses.replace(converter.script, judge=fresh)
 
 
 def _at_sim_clock(prepared: PreparedTask) -> InteractionScript:
@@ -811,8 +835,6 @@ async def run_on_backend(
         drive = await run_realtime(core, backend)
     finally:
         await backend.close()
-    outcome = outcome_of(
-        prepared, core, drive, session_id=session_id, seed=None, started=started
-    )
+    outcome = outcome_of(prepared, core, drive, session_id=session_id, seed=None, started=started)
     sink.write(end_record(outcome))
     return outcome

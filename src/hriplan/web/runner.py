@@ -360,7 +360,10 @@ async def run_session(live: LiveSession) -> Outcome:
             SessionInfo(session_id=live.session_id, task=live.task_name, lang=live.language)
         )
         journal = continue_journal(
-            resumption, lambda where: TeeJournal(where, live), robot=backend.name
+            resumption,
+            lambda where: TeeJournal(where, live),
+            robot=backend.name,
+            wall_clock=True,
         )
         core, start = resumption.core, resumption.decision
     else:
@@ -373,7 +376,10 @@ async def run_session(live: LiveSession) -> Outcome:
             from hriplan.adaptation.session import prepare_adapted
 
             prepared = await asyncio.to_thread(
-                prepare_adapted, prepared, live.adaptation, planner,
+                prepare_adapted,
+                prepared,
+                live.adaptation,
+                planner,
                 planner_timeout_s=PLANNER_TIMEOUT_S,
             )
         limits = default_limits(prepared)
@@ -397,7 +403,10 @@ async def run_session(live: LiveSession) -> Outcome:
                 | live.adaptation_header
             )
             core = new_core(
-                prepared, planner, journal=journal, limits=limits,
+                prepared,
+                planner,
+                journal=journal,
+                limits=limits,
                 planner_timeout_s=PLANNER_TIMEOUT_S,
             )
         live.core = core
@@ -407,15 +416,17 @@ async def run_session(live: LiveSession) -> Outcome:
         # The journal keeps the executor's score as it is (a replay compares it); the
         # result page reads the normalised one.
         outcome = dataclasses.replace(
-            outcome_of(prepared, core, drive, session_id=live.session_id, seed=None,
-                       started=started),
+            outcome_of(
+                prepared, core, drive, session_id=live.session_id, seed=None, started=started
+            ),
             task=live.task_name,
         )
         journal.write(end_record(outcome))
     finally:
         journal.close()
-    result = result_of(dataclasses.replace(outcome, scores=normalized_scores(outcome.scores)),
-                       prepared)
+    result = result_of(
+        dataclasses.replace(outcome, scores=normalized_scores(outcome.scores)), prepared
+    )
     status = STATUS_OF_OUTCOME.get(drive.finish.outcome, "supervisor")
     return Outcome(status=status, reason=drive.finish.reason, result=result)
 
@@ -434,17 +445,27 @@ def closed_result(config: WebConfig, session: SessionRow, reason: str) -> dict[s
     if not path.is_file():
         return None
     try:
-        restored = restore_journal(path, task=task_file(config, session.task_name,
-                                                        session.task_yaml))
+        restored = restore_journal(
+            path, task=task_file(config, session.task_name, session.task_yaml)
+        )
     except Exception as error:  # the stored answers still give a partial total
-        log.warning("session %s: journal not re-run for its partial score (%s)",
-                    session.id, type(error).__name__)
+        log.warning(
+            "session %s: journal not re-run for its partial score (%s)",
+            session.id,
+            type(error).__name__,
+        )
         return None
     if restored.report.mismatches:
         return None
     drive = DriveResult(finish=Finish("interrupted", reason))
-    outcome = outcome_of(restored.prepared, restored.core, drive, session_id=session.id,
-                         seed=None, started=time.perf_counter())
+    outcome = outcome_of(
+        restored.prepared,
+        restored.core,
+        drive,
+        session_id=session.id,
+        seed=None,
+        started=time.perf_counter(),
+    )
     outcome.scores = normalized_scores(outcome.scores)
     result = result_of(outcome, restored.prepared)
     # Closed before the end: never a result, however many items were answered.
