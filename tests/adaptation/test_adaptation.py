@@ -186,6 +186,13 @@ def test_cli_writes_the_report(tmp_path: Path) -> None:
                 "consistent_score_changes", "item_order_changes"):  # fmt: skip
         assert key in data
     assert data["item_order_changes"] == 0
+    assert (tmp_path / "plots" / "adaptation_reductions.png").is_file()
+    # without --plots the plot goes next to the JSON, never into the working directory
+    beside = tmp_path / "elsewhere" / "report.json"
+    command = ["experiment", "adaptation", "--json", str(beside), "--patients", "1"]
+    result = CliRunner().invoke(app, [*command, "--sessions", "1"])
+    assert result.exit_code == 0, result.output
+    assert (beside.parent / "adaptation_reductions.png").is_file()
     bad = CliRunner().invoke(app, ["experiment", "adaptation", "--patients", "0"])
     assert bad.exit_code != 0
 

@@ -16,9 +16,10 @@ def adaptation_command(
     sessions: Annotated[int, typer.Option(help="Sessions per patient.")] = 4,
     seed: Annotated[int, typer.Option(help="Seed of the population.")] = 0,
     task: Annotated[str, typer.Option(help="Task to run.")] = "mmse",
-    plots: Annotated[Path | None, typer.Option(help="Folder for plots (needs matplotlib).")] = Path(
-        "bench/results"
-    ),
+    plots: Annotated[
+        Path | None,
+        typer.Option(help="Folder for plots (needs matplotlib); default: the JSON's folder."),
+    ] = None,
 ) -> None:
     """Patients with hidden traits, several sessions each, with and without adaptation on
     the same seeds (runs locally): reductions with 95 % CIs and the admissibility checks."""
@@ -35,7 +36,7 @@ def adaptation_command(
         progress=lambda name: typer.echo(f"  done: {name}", err=True),
     )  # fmt: skip
     try:
-        written = write_outputs(result, json_out, plots)
+        written = write_outputs(result, json_out, plots or json_out.parent)
     except OSError as error:
         raise HriplanError(
             f"--json {json_out}: cannot write it ({error.strerror or error})",
