@@ -8,7 +8,7 @@ import subprocess
 import sys
 import threading
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -41,16 +41,23 @@ FAST: dict[str, Any] = {
 # bypass_csp=True; test_browser_display.py drives pages with the policy enforced.
 
 
-def serve_process(
-    data_dir: Path, port: int, log: Path, *extra: str
-) -> subprocess.Popen[bytes]:
+def serve_process(data_dir: Path, port: int, log: Path, *extra: str) -> subprocess.Popen[bytes]:
     """``hriplan serve`` as a real process, once it answers its health check."""
     import httpx
 
     handle = log.open("ab")
     process = subprocess.Popen(
-        [sys.executable, "-m", "hriplan.cli.main", "serve", "--port", str(port),
-         "--data-dir", str(data_dir), *extra],
+        [
+            sys.executable,
+            "-m",
+            "hriplan.cli.main",
+            "serve",
+            "--port",
+            str(port),
+            "--data-dir",
+            str(data_dir),
+            *extra,
+        ],
         stdout=handle,
         stderr=subprocess.STDOUT,
     )
@@ -63,6 +70,36 @@ def serve_process(
             time.sleep(0.1)
     process.kill()
     raise RuntimeError("hriplan serve did not start:\n" + log.read_text())
+
+
+def option_questions(
+    title: str,
+    count: int,
+    *,
+    ask: str = "Question {n}?",
+    titled: bool = False,
+    bands: Sequence[tuple[int, int, str]] = (),
+) -> str:
+    """The task the server tests play: ``count`` option items ``q1``… (No 0 points, Yes 1),
+    titled "Item n" if ``titled``, with interpretation ``bands`` (min, max, label) if any."""
+    items = "".join(
+        f"  - id: q{n}\n"
+        + (f"    title: Item {n}\n" if titled else "")
+        + f"""    acts:
+      - ask: {ask.format(n=n)}
+        answer:
+          type: option
+          options:
+            - {{id: "no", text: "No", points: 0}}
+            - {{id: "yes", text: "Yes", points: 1}}
+"""
+        for n in range(1, count + 1)
+    )
+    scoring = "".join(
+        f"    - {{min: {low}, max: {high}, label: {label}}}\n" for low, high, label in bands
+    )
+    text = f"title: {title}\ncomponents:\n{items}"
+    return text + f"scoring:\n  bands:\n{scoring}" if bands else text
 
 
 def free_port() -> int:

@@ -12,20 +12,9 @@ from typing import Any
 import httpx
 from websockets.sync.client import ClientConnection, connect
 
-from .conftest import CLINICIAN, RunningServer
+from .conftest import CLINICIAN, RunningServer, option_questions
 
-FOUR_QUESTIONS = "title: Four questions\ncomponents:\n" + "".join(
-    f"""  - id: q{n}
-    acts:
-      - ask: Question number {n}?
-        answer:
-          type: option
-          options:
-            - {{id: "no", text: "No", points: 0}}
-            - {{id: "yes", text: "Yes", points: 1}}
-"""
-    for n in range(1, 5)
-)
+FOUR_QUESTIONS = option_questions("Four questions", 4, ask="Question number {n}?")
 #: Commands that end with ``done`` (anything else the player does not know, too).
 DONE_COMMANDS = ("say", "show_options", "clear_screen", "run_behavior", "call_supervisor")
 

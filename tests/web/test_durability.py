@@ -25,21 +25,10 @@ httpx = pytest.importorskip("httpx")
 ws_client = pytest.importorskip("websockets.sync.client")
 pytest.importorskip("fastapi")
 
-from .conftest import free_port  # noqa: E402
+from .conftest import free_port, option_questions  # noqa: E402
 
 USER, PASSWORD = "dr-durable", "durability test password"
-QUESTIONS = "title: Five questions\ncomponents:\n" + "".join(
-    f"""  - id: q{n}
-    acts:
-      - ask: Question {n}?
-        answer:
-          type: option
-          options:
-            - {{id: "no", text: "No", points: 0}}
-            - {{id: "yes", text: "Yes", points: 1}}
-"""
-    for n in range(1, 6)
-)
+QUESTIONS = option_questions("Five questions", 5)
 
 
 def _serve(data_dir: Path, db_url: str, port: int, log: Path) -> subprocess.Popen[bytes]:

@@ -21,21 +21,10 @@ httpx = pytest.importorskip("httpx")
 ws_client = pytest.importorskip("websockets.sync.client")
 pytest.importorskip("fastapi")
 
-from .conftest import free_port, serve_process  # noqa: E402
+from .conftest import free_port, option_questions, serve_process  # noqa: E402
 
 PATIENT = "PX-4242"
-FOUR_QUESTIONS = "title: Four questions\ncomponents:\n" + "".join(
-    f"""  - id: q{n}
-    acts:
-      - ask: Question number {n}?
-        answer:
-          type: option
-          options:
-            - {{id: "no", text: "No", points: 0}}
-            - {{id: "yes", text: "Yes", points: 1}}
-"""
-    for n in range(1, 5)
-)
+FOUR_QUESTIONS = option_questions("Four questions", 4, ask="Question number {n}?")
 PASSWORD = "restart test password"
 
 

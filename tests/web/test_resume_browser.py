@@ -15,24 +15,12 @@ import pytest
 
 from . import browser_steps as steps
 from . import pg
-from .conftest import CLINICIAN, free_port, serve_process
+from .conftest import CLINICIAN, free_port, option_questions, serve_process
 
 pytest.importorskip("playwright")
 
 ITEMS = 6
-SIX = "title: Six questions\ncomponents:\n" + "".join(
-    f"""  - id: q{n}
-    title: Item {n}
-    acts:
-      - ask: Question {n}?
-        answer:
-          type: option
-          options:
-            - {{id: "no", text: "No", points: 0}}
-            - {{id: "yes", text: "Yes", points: 1}}
-"""
-    for n in range(1, ITEMS + 1)
-)
+SIX = option_questions("Six questions", ITEMS, titled=True)
 TAPS = ["yes", "yes", "no", "yes", "no", "yes"]  # four before the kill, two after
 
 

@@ -20,29 +20,15 @@ ws_client = pytest.importorskip("websockets.sync.client")
 pytest.importorskip("fastapi")
 
 from . import pg  # noqa: E402
-from .conftest import free_port, serve_process  # noqa: E402
+from .conftest import free_port, option_questions, serve_process  # noqa: E402
 from .tablet_player import Player, csrf_of  # noqa: E402
 
 USER, PASSWORD = "dr-resume", "resume test password"
 PATIENT = "PX-RESUME"
 ITEMS = 7
-QUESTIONS = "title: Seven questions\ncomponents:\n" + "".join(
-    f"""  - id: q{n}
-    title: Item {n}
-    acts:
-      - ask: Question {n}?
-        answer:
-          type: option
-          options:
-            - {{id: "no", text: "No", points: 0}}
-            - {{id: "yes", text: "Yes", points: 1}}
-"""
-    for n in range(1, ITEMS + 1)
-) + """scoring:
-  bands:
-    - {min: 0, max: 3, label: Low}
-    - {min: 4, max: 7, label: High}
-"""
+QUESTIONS = option_questions(
+    "Seven questions", ITEMS, titled=True, bands=[(0, 3, "Low"), (4, 7, "High")]
+)
 #: The answers in the order the items are asked: four before the kill, three after.
 BEFORE = ["yes", "no", "yes", "yes"]
 AFTER = ["no", "yes", "yes"]
@@ -59,8 +45,12 @@ class Scheduled(Player):
     def reply_for(self, command: dict[str, Any]) -> dict[str, Any]:
         if command["type"] == "listen":
             self.listens.append(str(command["act_id"]))
-            return {"type": "answer", "command_id": command["id"],
-                    "value": self.values[len(self.answers)], "channel": "touch"}
+            return {
+                "type": "answer",
+                "command_id": command["id"],
+                "value": self.values[len(self.answers)],
+                "channel": "touch",
+            }
         return super().reply_for(command)
 
 
@@ -71,8 +61,9 @@ def _serve(data_dir: Path, db_url: str, port: int, log: Path) -> subprocess.Pope
 def _console(base: str) -> tuple[Any, str]:
     client = httpx.Client(base_url=base, follow_redirects=False, timeout=60)
     token = csrf_of(client.get("/login").text)
-    signed = client.post("/login", data={"username": USER, "password": PASSWORD,
-                                         "csrf_token": token})
+    signed = client.post(
+        "/login", data={"username": USER, "password": PASSWORD, "csrf_token": token}
+    )
     assert signed.status_code == 303, signed.text
     return client, csrf_of(client.get("/console").text)
 
@@ -80,8 +71,9 @@ def _console(base: str) -> tuple[Any, str]:
 def _pair(base: str, code: str) -> str:
     """Pair a tablet with ``code`` as the tablet page does; its cookie."""
     tablet = httpx.Client(base_url=base, follow_redirects=False, timeout=30)
-    paired = tablet.post("/tablet/pair",
-                         data={"code": code, "csrf_token": csrf_of(tablet.get("/tablet").text)})
+    paired = tablet.post(
+        "/tablet/pair", data={"code": code, "csrf_token": csrf_of(tablet.get("/tablet").text)}
+    )
     assert paired.status_code == 303, paired.text
     return "; ".join(f"{k}={v}" for k, v in tablet.cookies.items())
 
@@ -89,8 +81,12 @@ def _pair(base: str, code: str) -> str:
 def _start(client: Any, token: str, session_id: str) -> None:
     """Press Start once the tablet's connection has reached the server."""
     deadline = time.monotonic() + 30
-    while client.post(f"/api/sessions/{session_id}/start", headers={"x-csrf-token": token},
-                      json={}).status_code != 200:
+    while (
+        client.post(
+            f"/api/sessions/{session_id}/start", headers={"x-csrf-token": token}, json={}
+        ).status_code
+        != 200
+    ):
         assert time.monotonic() < deadline, "the session did not start"
         time.sleep(0.1)
 
@@ -125,11 +121,14 @@ def test_a_web_session_killed_after_four_answers_resumes_and_finishes(tmp_path: 
     try:
         client, token = _console(base)
         client.post("/patients", data={"code": PATIENT, "csrf_token": token})
-        saved = client.post("/api/tasks", json={"name": "seven", "yaml": QUESTIONS},
-                            headers={"x-csrf-token": token})
+        saved = client.post(
+            "/api/tasks", json={"name": "seven", "yaml": QUESTIONS}, headers={"x-csrf-token": token}
+        )
         assert saved.status_code == 200, saved.text
-        created = client.post("/sessions", data={"patient_code": PATIENT, "task": "seven",
-                                                 "lang": "en", "csrf_token": token})
+        created = client.post(
+            "/sessions",
+            data={"patient_code": PATIENT, "task": "seven", "lang": "en", "csrf_token": token},
+        )
         assert created.status_code == 303, created.text
         session_id = created.headers["location"].rsplit("/", 1)[-1]
         code = client.get(f"/api/sessions/{session_id}").json()["pairing_code"]
@@ -193,7 +192,7 @@ def test_a_web_session_killed_after_four_answers_resumes_and_finishes(tmp_path: 
         answers = [(a.component, a.value) for a in store.answers(session_id)]
         # the same session row: the first four answers unchanged, the rest appended
         assert answers[: len(BEFORE)] == [(f"q{n}", v) for n, v in enumerate(BEFORE, 1)]
-        assert answers[len(BEFORE):] == [
+        assert answers[len(BEFORE) :] == [
             (f"q{n}", v) for n, v in enumerate(AFTER, len(BEFORE) + 1)
         ]
         view = store.session_view(session_id)

@@ -18,30 +18,10 @@ pytest.importorskip("fastapi")
 from hriplan.web import auth  # noqa: E402
 
 from . import pg  # noqa: E402
-from .conftest import FAST, RunningServer, start_server  # noqa: E402
+from .conftest import FAST, RunningServer, option_questions, start_server  # noqa: E402
 from .tablet_player import PairedSession, Player, csrf_of, paired_session, signed_in  # noqa: E402
 
-TASK = (
-    "title: Five questions\ncomponents:\n"
-    + "".join(
-        f"""  - id: q{n}
-    title: Item {n}
-    acts:
-      - ask: Question {n}?
-        answer:
-          type: option
-          options:
-            - {{id: "no", text: "No", points: 0}}
-            - {{id: "yes", text: "Yes", points: 1}}
-"""
-        for n in range(1, 6)
-    )
-    + """scoring:
-  bands:
-    - {min: 0, max: 2, label: Low}
-    - {min: 3, max: 5, label: High}
-"""
-)
+TASK = option_questions("Five questions", 5, titled=True, bands=[(0, 2, "Low"), (3, 5, "High")])
 OTHER = ("dr-stranger", "the stranger's password")
 NAMES = ("resumed", "closed", "no-journal", "tampered", "stranger")
 
