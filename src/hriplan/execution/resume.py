@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any, TypeVar
 
 from hriplan.errors import JournalError
-from hriplan.execution.drivers import run_realtime, run_virtual
+from hriplan.execution.drivers import DriveResult, run_realtime, run_virtual
 from hriplan.execution.executor import Decision, Dispatch, Finish, SessionCore
 from hriplan.execution.journal import Journal, JournalSink, TeeJournal, now_stamp
 from hriplan.execution.replay import Restored, restore_journal
@@ -198,18 +198,9 @@ def resume_simulated(
         robot = simulated_robot(prepared, seed, prepared.errors)
         robot.connect(_info(resumption))
         drive = run_virtual(resumption.core, robot, start=resumption.decision)
-        outcome = outcome_of(
-            prepared,
-            resumption.core,
-            drive,
-            session_id=resumption.session_id,
-            seed=seed,
-            started=started,
-        )
-        journal.write(end_record(outcome))
+        return _ended(resumption, drive, journal, seed=seed, started=started)
     finally:
         journal.close()
-    return outcome
 
 
 async def resume_on_backend(
@@ -239,17 +230,29 @@ async def resume_on_backend(
             drive = await run_realtime(resumption.core, backend, start=resumption.decision)
         finally:
             await backend.close()
-        outcome = outcome_of(
-            resumption.prepared,
-            resumption.core,
-            drive,
-            session_id=resumption.session_id,
-            seed=None,
-            started=started,
-        )
-        journal.write(end_record(outcome))
+        return _ended(resumption, drive, journal, seed=None, started=started)
     finally:
         journal.close()
+
+
+def _ended(
+    resumption: Resumption,
+    drive: DriveResult,
+    journal: JournalSink,
+    *,
+    seed: int | None,
+    started: float,
+) -> SessionOutcome:
+    """The resumed session's outcome, its ``end`` record written to ``journal``."""
+    outcome = outcome_of(
+        resumption.prepared,
+        resumption.core,
+        drive,
+        session_id=resumption.session_id,
+        seed=seed,
+        started=started,
+    )
+    journal.write(end_record(outcome))
     return outcome
 
 
