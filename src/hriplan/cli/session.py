@@ -228,6 +228,18 @@ def run_session(
     return 0 if outcome.finish.outcome != "handed_over" else 1
 
 
+#: Options that ``run`` and ``resume`` share.
+RobotUrl = Annotated[
+    str | None,
+    typer.Option(help="naoqi: the robot's URL (tcp://host:9559); ros2: the namespace."),
+]
+ListenTimeout = Annotated[
+    float | None,
+    typer.Option(help="Console: seconds to wait for a typed answer (default 300)."),
+]
+Quiet = Annotated[bool, typer.Option("--quiet", "-q", help="Only the result.")]
+
+
 def register(app: typer.Typer) -> None:
     """Add run, demo and replay to the CLI."""
 
@@ -242,10 +254,7 @@ def register(app: typer.Typer) -> None:
                 help="sim (simulated patient), console (you play the patient), voice, ros2, naoqi."
             ),
         ] = "sim",
-        robot_url: Annotated[
-            str | None,
-            typer.Option(help="naoqi: the robot's URL (tcp://host:9559); ros2: the namespace."),
-        ] = None,
+        robot_url: RobotUrl = None,
         seed: Annotated[int, typer.Option(help="Seed of the simulated patient.")] = 0,
         lang: Annotated[str, typer.Option(help="Session language (en, es).")] = "en",
         planner: Annotated[str, typer.Option(help="builtin, enhsp, kairos or cmd.")] = "builtin",
@@ -261,11 +270,8 @@ def register(app: typer.Typer) -> None:
         no_journal: Annotated[
             bool, typer.Option("--no-journal", help="Do not write a journal.")
         ] = False,
-        quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Only the result.")] = False,
-        listen_timeout: Annotated[
-            float | None,
-            typer.Option(help="Console: seconds to wait for a typed answer (default 300)."),
-        ] = None,
+        quiet: Quiet = False,
+        listen_timeout: ListenTimeout = None,
         pace: Annotated[
             float,
             typer.Option(help="Seconds to pause after each spoken line (to follow a simulation)."),
@@ -320,18 +326,12 @@ def register(app: typer.Typer) -> None:
                 "naoqi (a web session resumes from the console's session page)."
             ),
         ] = "sim",
-        robot_url: Annotated[
-            str | None,
-            typer.Option(help="naoqi: the robot's URL (tcp://host:9559); ros2: the namespace."),
-        ] = None,
+        robot_url: RobotUrl = None,
         seed: Annotated[
             int | None, typer.Option(help="Seed of the simulated patient for the rest.")
         ] = None,
-        listen_timeout: Annotated[
-            float | None,
-            typer.Option(help="Console: seconds to wait for a typed answer (default 300)."),
-        ] = None,
-        quiet: Annotated[bool, typer.Option("--quiet", "-q", help="Only the result.")] = False,
+        listen_timeout: ListenTimeout = None,
+        quiet: Quiet = False,
     ) -> None:
         """Resume an interrupted session from its journal: the answers given are kept, the
         act that was running is asked again, then the rest; the journal is appended to."""
