@@ -131,9 +131,14 @@ class _Importer:
             found[self.primary] = value
         extra = holder.get(f"_{name}")
         for ext in (extra or {}).get("extension") or () if isinstance(extra, Mapping) else ():
-            if ext.get("url") != TRANSLATION:
+            if not isinstance(ext, Mapping) or ext.get("url") != TRANSLATION:
                 continue
-            parts = {e.get("url"): e for e in ext.get("extension") or ()}
+            nested = ext.get("extension")
+            parts = {  # a malformed part (not an object, no string url) is no translation
+                e["url"]: e
+                for e in (nested if isinstance(nested, list) else ())
+                if isinstance(e, Mapping) and isinstance(e.get("url"), str)
+            }
             lang = (parts.get("lang") or {}).get("valueCode")
             content = (parts.get("content") or {}).get("valueString")
             if isinstance(lang, str) and isinstance(content, str) and content.strip():
